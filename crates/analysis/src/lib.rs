@@ -1,0 +1,1 @@
+//! Pure analyses of laboratory and simulated test series (thresholds, elastic constants,\n//! strength envelopes). No dependency on the engine, so it serves laboratory files too.

@@ -1,0 +1,201 @@
+//! Contacts: their identity, geometry, persistent state and force evaluation.
+//!
+//! Contacts live in one flat vector sorted by [`Contact::key`]. The key orders disc–disc
+//! contacts by (lower index, higher index) and puts disc–wall contacts after them, so the
+//! order never depends on threads or hashing.
+
+pub mod detect;
+pub mod linear;
+
+pub use linear::{Linear, LinearProps};
+
+use crate::particles::Particles;
+use crate::walls::Wall;
+use glam::DVec2;
+
+/// Bit that marks a disc–wall key.
+const WALL_BIT: u64 = 1 << 63;
+
+/// Key of a disc–disc contact (order of the indices does not matter).
+pub fn ball_ball_key(i: u32, j: u32) -> u64 {
+    let (a, b) = if i < j { (i, j) } else { (j, i) };
+    ((a as u64) << 32) | b as u64
+}
+
+/// Key of a disc–wall contact.
+pub fn ball_wall_key(ball: u32, wall: u32) -> u64 {
+    WALL_BIT | ((wall as u64) << 32) | ball as u64
+}
+
+/// The contact law acting at a contact, with its state. Dispatched by `match`, so each
+/// contact carries its own law without boxing the common case.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Law {
+    /// Linear springs, no tension, Coulomb slip.
+    Linear(Linear),
+}
+
+impl Law {
+    /// Effective normal, shear (N/m) and rotational (N·m/rad) stiffness for the critical
+    /// time step.
+    pub fn timestep_stiffness(&self) -> (f64, f64, f64) {
+        match self {
+            Law::Linear(l) => (l.kn, l.ks, 0.0),
+        }
+    }
+
+    /// Whether the contact must be kept when the two pieces drift out of the search range.
+    pub fn is_persistent(&self) -> bool {
+        match self {
+            Law::Linear(_) => false,
+        }
+    }
+
+    /// Elastic energy stored in the contact (J).
+    pub fn strain_energy(&self) -> f64 {
+        match self {
+            Law::Linear(l) => l.strain_energy(),
+        }
+    }
+
+    /// Frictional work dissipated at the contact since it was created (J).
+    pub fn slip_work(&self) -> f64 {
+        match self {
+            Law::Linear(l) => l.slip_work,
+        }
+    }
+
+    /// Whether the contact carries load now.
+    pub fn is_active(&self) -> bool {
+        match self {
+            Law::Linear(l) => l.is_active(),
+        }
+    }
+}
+
+/// One contact between two discs or between a disc and a wall.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contact {
+    /// Sort and identity key (see [`ball_ball_key`], [`ball_wall_key`]).
+    pub key: u64,
+    /// Piece 1: always a disc.
+    pub i: u32,
+    /// Piece 2: a disc index, or a wall index for a disc–wall contact.
+    pub j: u32,
+    /// The law and its persistent state.
+    pub law: Law,
+    /// Force on piece 2 in the global frame (piece 1 gets the opposite) (N).
+    pub force: DVec2,
+    /// Moment on piece 1 about its centre, couples included (N·m).
+    pub moment1: f64,
+    /// Moment on piece 2 about its centre (a wall: about the contact point) (N·m).
+    pub moment2: f64,
+}
+
+impl Contact {
+    /// A new contact with the given law and no force yet.
+    pub fn new(key: u64, law: Law) -> Self {
+        let (i, j) = if key & WALL_BIT != 0 {
+            ((key & 0xffff_ffff) as u32, ((key >> 32) & 0x7fff_ffff) as u32)
+        } else {
+            ((key >> 32) as u32, (key & 0xffff_ffff) as u32)
+        };
+        Contact { key, i, j, law, force: DVec2::ZERO, moment1: 0.0, moment2: 0.0 }
+    }
+
+    /// True for a disc–wall contact (then `j` is a wall index).
+    pub fn is_wall(&self) -> bool {
+        self.key & WALL_BIT != 0
+    }
+}
+
+/// Geometry of a contact at the current positions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// Unit normal from piece 1 towards piece 2.
+    pub normal: DVec2,
+    /// Gap between the surfaces (negative: overlap) (m).
+    pub gap: f64,
+    /// Contact point, the middle of the gap or overlap.
+    pub point: DVec2,
+}
+
+impl Frame {
+    /// Tangent t̂ = ẑ × n̂.
+    pub fn tangent(&self) -> DVec2 {
+        self.normal.perp()
+    }
+
+    /// Frame between piece 1 at `c1` of radius `r1` and a surface point `c2` carrying radius
+    /// `r2` (0 for a wall's closest point).
+    fn between(c1: DVec2, r1: f64, c2: DVec2, r2: f64) -> Frame {
+        let d = c2 - c1;
+        let dist = d.length();
+        // Coincident centres have no direction: any normal is as good, take x.
+        let normal = if dist > 0.0 { d / dist } else { DVec2::X };
+        let gap = dist - r1 - r2;
+        Frame { normal, gap, point: c1 + (r1 + 0.5 * gap) * normal }
+    }
+}
+
+/// Frame of a disc at `centre` of radius `radius` against `wall`.
+pub fn wall_frame(centre: DVec2, radius: f64, wall: &Wall) -> Frame {
+    Frame::between(centre, radius, wall.closest_point(centre), 0.0)
+}
+
+/// Frame of contact `c` for the given discs and walls.
+pub fn frame(c: &Contact, p: &Particles, walls: &[Wall]) -> Frame {
+    let i = c.i as usize;
+    if c.is_wall() {
+        wall_frame(p.pos[i], p.radius[i], &walls[c.j as usize])
+    } else {
+        let j = c.j as usize;
+        Frame::between(p.pos[i], p.radius[i], p.pos[j], p.radius[j])
+    }
+}
+
+/// Per-step settings the force evaluation needs.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ForceContext {
+    pub dt: f64,
+    /// Critical damping ratio of the optional contact dashpots (0: none).
+    pub viscous: f64,
+}
+
+/// Evaluates the force and moments of one contact for the current state, updating its law.
+#[inline]
+pub(crate) fn evaluate(c: &mut Contact, p: &Particles, walls: &[Wall], ctx: ForceContext) {
+    let i = c.i as usize;
+    let f = frame(c, p, walls);
+    let t = f.tangent();
+    let x1 = p.pos[i];
+    let v1 = p.vel[i] + p.spin[i] * (f.point - x1).perp();
+    let (v2, x2, m_eff) = if c.is_wall() {
+        (walls[c.j as usize].velocity, f.point, p.mass[i])
+    } else {
+        let j = c.j as usize;
+        let x2 = p.pos[j];
+        let m = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+        (p.vel[j] + p.spin[j] * (f.point - x2).perp(), x2, m)
+    };
+    let vrel = v2 - v1;
+    let vn = vrel.dot(f.normal);
+    let vs = vrel.dot(t);
+    let (force, couple) = match &mut c.law {
+        Law::Linear(l) => {
+            l.update(f.gap, vs * ctx.dt);
+            let mut fn_ = l.fn_;
+            let mut fs = l.fs;
+            if ctx.viscous > 0.0 && l.fn_ > 0.0 {
+                fn_ -= 2.0 * ctx.viscous * (m_eff * l.kn).sqrt() * vn;
+                if !l.slipping {
+                    fs -= 2.0 * ctx.viscous * (m_eff * l.ks).sqrt() * vs;
+                }
+            }
+            (fn_ * f.normal + fs * t, 0.0)
+        }
+    };
+    c.force = force;
+    c.moment1 = (f.point - x1).perp_dot(-force) - couple;
+    c.moment2 = (f.point - x2).perp_dot(force) + couple;
+}

@@ -1,0 +1,51 @@
+//! Errors of the engine: bad parameters and numerical blow-ups.
+
+use glam::DVec2;
+
+/// What can go wrong while building or stepping a model.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum EngineError {
+    /// A step parameter or property is outside its valid range.
+    #[error("invalid parameter `{name}` = {value}: expected {expected}")]
+    InvalidParameter {
+        /// Parameter name as in the docs.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The valid range in words.
+        expected: &'static str,
+    },
+    /// A disc's position or velocity stopped being a finite number.
+    #[error(
+        "step {step}: particle {particle} became non-finite (position {pos:?}, velocity {vel:?}); \
+         the run was stopped. Check the properties and the time step"
+    )]
+    NonFinite {
+        /// Step at which it was detected.
+        step: u64,
+        /// Index of the lowest-numbered offending disc.
+        particle: usize,
+        /// Its position.
+        pos: DVec2,
+        /// Its velocity.
+        vel: DVec2,
+    },
+    /// A disc travelled more than half its radius in one step: kinetic energy is running away.
+    #[error(
+        "step {step}: particle {particle} moved {travel:.3e} m in one step, more than half its \
+         radius ({radius:.3e} m): the integration is unstable (time step {dt:.3e} s too large \
+         for the contact stiffness, or kinetic energy runaway); the run was stopped"
+    )]
+    Unstable {
+        /// Step at which it was detected.
+        step: u64,
+        /// Index of the lowest-numbered offending disc.
+        particle: usize,
+        /// Distance moved in the step (m).
+        travel: f64,
+        /// Its radius (m).
+        radius: f64,
+        /// The time step in use (s).
+        dt: f64,
+    },
+}

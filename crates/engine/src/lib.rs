@@ -1,0 +1,26 @@
+//! rockdem-engine: the 2D discrete-element kernel of rockdem.
+//!
+//! Discs (structure-of-arrays), straight walls, a cell-grid broad phase with a Verlet skin,
+//! persistent contacts sorted by pair key, contact laws dispatched by `enum`, explicit
+//! central-difference integration with local damping, and measurements. No files, no CLI,
+//! no printing: the lab crate drives it.
+//!
+//! Results are bit-identical for any thread count: contact forces go into per-contact slots
+//! and each disc sums its own contacts in a fixed order; global sums use fixed chunks.
+
+pub mod contact;
+pub mod error;
+mod integrate;
+pub mod measure;
+pub mod params;
+pub mod particles;
+pub mod timestep;
+pub mod walls;
+pub mod world;
+
+pub use contact::{Contact, Law, Linear, LinearProps};
+pub use error::EngineError;
+pub use params::{StepParams, Timestep};
+pub use particles::{Fixity, Particles};
+pub use walls::Wall;
+pub use world::World;

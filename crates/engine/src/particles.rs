@@ -1,0 +1,161 @@
+//! Disc storage as structure-of-arrays, so the hot loops stream through memory.
+
+use glam::DVec2;
+
+/// Which degrees of freedom of a disc are prescribed rather than integrated.
+///
+/// A fixed component keeps whatever velocity (or spin) was last set on it, which is how
+/// grips and prescribed motions are made.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Fixity {
+    /// x velocity is prescribed.
+    pub vx: bool,
+    /// y velocity is prescribed.
+    pub vy: bool,
+    /// Spin is prescribed.
+    pub spin: bool,
+}
+
+impl Fixity {
+    /// Nothing fixed: the disc moves freely.
+    pub const FREE: Fixity = Fixity { vx: false, vy: false, spin: false };
+    /// Velocity and spin both prescribed.
+    pub const ALL: Fixity = Fixity { vx: true, vy: true, spin: true };
+    /// Only the spin is prescribed (rotation fixed when the spin is zero).
+    pub const SPIN: Fixity = Fixity { vx: false, vy: false, spin: true };
+}
+
+/// All discs of a model. Index `i` in every vector refers to the same disc.
+///
+/// Velocities and spins are the mid-step values of the central-difference scheme
+/// (half a step behind the positions after a force evaluation).
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    /// Centre position (m).
+    pub pos: Vec<DVec2>,
+    /// Translational velocity (m/s).
+    pub vel: Vec<DVec2>,
+    /// Accumulated rotation (rad, counter-clockwise positive).
+    pub rot: Vec<f64>,
+    /// Angular velocity (rad/s).
+    pub spin: Vec<f64>,
+    /// Radius (m).
+    pub radius: Vec<f64>,
+    /// Gravitational mass ρ·π·r²·t (kg).
+    pub mass: Vec<f64>,
+    /// Moment of inertia ½·m·r² (kg·m²).
+    pub inertia: Vec<f64>,
+    /// Mass used for the acceleration: the true mass, or the scaled mass under density scaling.
+    pub inertial_mass: Vec<f64>,
+    /// Inertia used for the angular acceleration (see `inertial_mass`).
+    pub inertial_inertia: Vec<f64>,
+    /// Net force of the last evaluation, contacts plus body forces, before damping (N).
+    pub force: Vec<DVec2>,
+    /// Net moment of the last evaluation (N·m).
+    pub moment: Vec<f64>,
+    /// Sum of the magnitudes of the forces acting on the disc: the "applied" force of the
+    /// unbalanced-force ratio (N).
+    pub applied: Vec<f64>,
+    /// Displacement accumulated since it was last zeroed (m), for outputs and tests.
+    pub disp: Vec<DVec2>,
+    /// Prescribed degrees of freedom.
+    pub fixity: Vec<Fixity>,
+}
+
+impl Particles {
+    /// Number of discs.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when there are no discs.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Adds a disc at rest of the given density (kg/m³) and out-of-plane thickness (m);
+    /// returns its index.
+    pub fn add(&mut self, pos: DVec2, radius: f64, density: f64, thickness: f64) -> usize {
+        let mass = density * std::f64::consts::PI * radius * radius * thickness;
+        let inertia = 0.5 * mass * radius * radius;
+        self.pos.push(pos);
+        self.vel.push(DVec2::ZERO);
+        self.rot.push(0.0);
+        self.spin.push(0.0);
+        self.radius.push(radius);
+        self.mass.push(mass);
+        self.inertia.push(inertia);
+        self.inertial_mass.push(mass);
+        self.inertial_inertia.push(inertia);
+        self.force.push(DVec2::ZERO);
+        self.moment.push(0.0);
+        self.applied.push(0.0);
+        self.disp.push(DVec2::ZERO);
+        self.fixity.push(Fixity::FREE);
+        self.len() - 1
+    }
+
+    /// Changes a disc's radius, keeping its density (mass and inertia follow).
+    pub fn set_radius(&mut self, i: usize, radius: f64) {
+        let scale = (radius / self.radius[i]).powi(2);
+        self.radius[i] = radius;
+        self.mass[i] *= scale;
+        self.inertia[i] *= scale * scale;
+        self.inertial_mass[i] = self.mass[i];
+        self.inertial_inertia[i] = self.inertia[i];
+    }
+
+    /// Keeps only the discs for which `keep(i)` is true, preserving their order; returns the
+    /// map from old to new index (`None` for removed discs).
+    pub fn retain(&mut self, keep: impl Fn(usize) -> bool) -> Vec<Option<u32>> {
+        let mut map = Vec::with_capacity(self.len());
+        let mut next = 0u32;
+        for i in 0..self.len() {
+            if keep(i) {
+                map.push(Some(next));
+                next += 1;
+            } else {
+                map.push(None);
+            }
+        }
+        fn compact<T: Copy>(v: &mut Vec<T>, map: &[Option<u32>]) {
+            let mut w = 0;
+            for r in 0..v.len() {
+                if map[r].is_some() {
+                    v[w] = v[r];
+                    w += 1;
+                }
+            }
+            v.truncate(w);
+        }
+        compact(&mut self.pos, &map);
+        compact(&mut self.vel, &map);
+        compact(&mut self.rot, &map);
+        compact(&mut self.spin, &map);
+        compact(&mut self.radius, &map);
+        compact(&mut self.mass, &map);
+        compact(&mut self.inertia, &map);
+        compact(&mut self.inertial_mass, &map);
+        compact(&mut self.inertial_inertia, &map);
+        compact(&mut self.force, &map);
+        compact(&mut self.moment, &map);
+        compact(&mut self.applied, &map);
+        compact(&mut self.disp, &map);
+        compact(&mut self.fixity, &map);
+        map
+    }
+
+    /// Largest radius, or 0 for an empty set.
+    pub fn max_radius(&self) -> f64 {
+        self.radius.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Mean radius, or 0 for an empty set.
+    pub fn mean_radius(&self) -> f64 {
+        if self.is_empty() {
+            0.0
+        } else {
+            self.radius.iter().sum::<f64>() / self.len() as f64
+        }
+    }
+}

@@ -1,0 +1,222 @@
+//! The model and its step loop: detection when needed, contact forces in parallel, wall
+//! resultants, motion.
+
+use crate::contact::detect::{self, Adjacency};
+use crate::contact::{self, Contact, ForceContext, Law, Linear, LinearProps};
+use crate::error::EngineError;
+use crate::integrate::{self, MotionContext};
+use crate::params::{StepParams, Timestep};
+use crate::particles::Particles;
+use crate::timestep;
+use crate::walls::Wall;
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// A 2D DEM model: discs, walls, contacts and the integration state.
+#[derive(Clone, Debug)]
+pub struct World {
+    /// The discs.
+    pub particles: Particles,
+    /// The walls.
+    pub walls: Vec<Wall>,
+    /// Integration settings; change them between steps freely.
+    pub params: StepParams,
+    /// Linear-law properties given to every new disc–disc contact.
+    pub ball_ball: LinearProps,
+    /// Steps taken.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    contacts: Vec<Contact>,
+    adjacency: Adjacency,
+    /// Index of the first disc–wall contact (they sort after all disc–disc ones).
+    first_wall_contact: usize,
+    /// Disc positions and wall displacements at the last rebuild.
+    anchor: Vec<DVec2>,
+    wall_anchor: Vec<DVec2>,
+    dt: f64,
+    stale: bool,
+    rebuilds: u64,
+    /// Frictional work of contacts that no longer exist (J).
+    retired_slip_work: f64,
+}
+
+impl World {
+    /// An empty model with the given step parameters and disc–disc contact properties.
+    pub fn new(params: StepParams, ball_ball: LinearProps) -> Self {
+        World {
+            particles: Particles::default(),
+            walls: Vec::new(),
+            params,
+            ball_ball,
+            step: 0,
+            time: 0.0,
+            contacts: Vec::new(),
+            adjacency: Adjacency::default(),
+            first_wall_contact: 0,
+            anchor: Vec::new(),
+            wall_anchor: Vec::new(),
+            dt: 0.0,
+            stale: true,
+            rebuilds: 0,
+            retired_slip_work: 0.0,
+        }
+    }
+
+    /// Adds a disc of the given radius and density at rest; returns its index.
+    pub fn add_disc(&mut self, pos: DVec2, radius: f64, density: f64) -> usize {
+        self.stale = true;
+        self.particles.add(pos, radius, density, self.params.thickness)
+    }
+
+    /// Adds a wall; returns its index.
+    pub fn add_wall(&mut self, wall: Wall) -> usize {
+        self.stale = true;
+        self.walls.push(wall);
+        self.walls.len() - 1
+    }
+
+    /// Forces a contact-list rebuild and a new time step before the next step; call it after
+    /// editing discs, walls or properties directly.
+    pub fn invalidate(&mut self) {
+        self.stale = true;
+    }
+
+    /// The contacts, sorted by key.
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// Mutable access to the contacts' laws and state (not to their identity).
+    pub fn contacts_mut(&mut self) -> &mut [Contact] {
+        &mut self.contacts
+    }
+
+    /// Time step of the last (or, when stale, the next) step (s).
+    pub fn dt(&mut self) -> Result<f64, EngineError> {
+        self.refresh()?;
+        Ok(self.dt)
+    }
+
+    /// How many times the contact list was rebuilt.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Frictional work dissipated since the start (J).
+    pub fn friction_work(&self) -> f64 {
+        self.retired_slip_work + crate::measure::ordered_sum(&self.contacts, |c| c.law.slip_work())
+    }
+
+    fn skin(&self) -> f64 {
+        self.params.skin.unwrap_or(0.2 * self.particles.mean_radius())
+    }
+
+    /// Rebuilds the contact list and time step if anything made them stale.
+    pub fn refresh(&mut self) -> Result<(), EngineError> {
+        if self.stale {
+            self.params.validate()?;
+            self.rebuild();
+            self.update_timestep();
+            self.stale = false;
+        }
+        Ok(())
+    }
+
+    fn rebuild(&mut self) {
+        let t = self.params.thickness;
+        let reach = self.skin() + self.params.activation_distance;
+        let mut keys = detect::ball_pairs(&self.particles, reach);
+        keys.extend(detect::wall_pairs(&self.particles, &self.walls, self.skin()));
+        let (p, walls, bb) = (&self.particles, &self.walls, self.ball_ball);
+        let dropped = detect::merge(&mut self.contacts, &keys, |key| {
+            let c = Contact::new(key, Law::Linear(Linear::new(0.0, 0.0, 0.0)));
+            let (props, r2) = if c.is_wall() {
+                (walls[c.j as usize].props, None)
+            } else {
+                (bb, Some(p.radius[c.j as usize]))
+            };
+            let (kn, ks) = props.stiffness(p.radius[c.i as usize], r2, t);
+            Contact { law: Law::Linear(Linear::new(kn, ks, props.friction)), ..c }
+        });
+        self.retired_slip_work += dropped.iter().map(|c| c.law.slip_work()).sum::<f64>();
+        self.adjacency = Adjacency::build(self.particles.len(), &self.contacts);
+        self.first_wall_contact = self.contacts.partition_point(|c| !c.is_wall());
+        self.anchor.clone_from(&self.particles.pos);
+        self.wall_anchor = self.walls.iter().map(|w| w.disp).collect();
+        self.rebuilds += 1;
+    }
+
+    fn update_timestep(&mut self) {
+        let t = self.params.thickness;
+        let bb = self.ball_ball;
+        let p = &self.particles;
+        let k = timestep::disc_stiffness(p, &self.contacts, &self.adjacency, |i| {
+            let (kn, ks) = bb.stiffness(p.radius[i], Some(p.radius[i]), t);
+            (kn + ks, ks * p.radius[i] * p.radius[i])
+        });
+        self.dt = match self.params.timestep {
+            Timestep::Auto { safety } => timestep::critical(p, &k, safety),
+            Timestep::Fixed(dt) => dt,
+            Timestep::DensityScaled { dt, safety } => {
+                timestep::scale_density(&mut self.particles, &k, dt, safety);
+                dt
+            }
+        };
+    }
+
+    /// Advances the model by one step.
+    pub fn cycle(&mut self) -> Result<(), EngineError> {
+        self.refresh()?;
+        let dt = self.dt;
+        let ctx = ForceContext { dt, viscous: self.params.viscous_damping };
+        let (p, walls) = (&self.particles, &self.walls);
+        self.contacts.par_iter_mut().for_each(|c| contact::evaluate(c, p, walls, ctx));
+        for w in self.walls.iter_mut() {
+            w.force = DVec2::ZERO;
+            w.moment = 0.0;
+        }
+        for c in &self.contacts[self.first_wall_contact..] {
+            let w = &mut self.walls[c.j as usize];
+            let (i, p) = (c.i as usize, &self.particles);
+            let point = contact::wall_frame(p.pos[i], p.radius[i], w).point;
+            w.force += c.force;
+            w.moment += (point - w.centre()).perp_dot(c.force) + c.moment2;
+        }
+        let motion = integrate::advance(
+            &mut self.particles,
+            &self.contacts,
+            &self.adjacency,
+            &self.anchor,
+            &MotionContext { dt, damping: self.params.local_damping, gravity: self.params.gravity },
+        );
+        let mut wall_drift2: f64 = 0.0;
+        for (w, a) in self.walls.iter_mut().zip(&self.wall_anchor) {
+            w.advance(dt);
+            wall_drift2 = wall_drift2.max((w.disp - *a).length_squared());
+        }
+        self.step += 1;
+        self.time += dt;
+        if let Some((i, travel)) = motion.bad {
+            let p = &self.particles;
+            return Err(if travel.is_finite() && p.pos[i].is_finite() && p.vel[i].is_finite() {
+                EngineError::Unstable { step: self.step, particle: i, travel, radius: p.radius[i], dt }
+            } else {
+                EngineError::NonFinite { step: self.step, particle: i, pos: p.pos[i], vel: p.vel[i] }
+            });
+        }
+        let half = 0.5 * self.skin();
+        if motion.max_drift2.max(wall_drift2) > half * half {
+            self.stale = true;
+        }
+        Ok(())
+    }
+
+    /// Advances the model by `n` steps, stopping at the first error.
+    pub fn run(&mut self, n: u64) -> Result<(), EngineError> {
+        for _ in 0..n {
+            self.cycle()?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,1 @@
+//! Virtual rock laboratory built on the engine.
