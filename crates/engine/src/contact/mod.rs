@@ -6,6 +6,8 @@
 
 pub mod detect;
 pub mod linear;
+pub mod flat_joint;
+pub mod parallel_bond;
 
 pub use linear::{Linear, LinearProps};
 

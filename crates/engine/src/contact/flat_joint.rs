@@ -1,0 +1,1278 @@
+//! The flat-joint contact law (Potyondy 2012, 2015; PFC `flatjoint`) in 2D.
+//!
+//! A straight interface of half-length `R`, centred on the contact point and lying along
+//! t̂, split into `N` equal elements. Each element is bonded (linear elastic in tension and
+//! compression until its strength is exceeded) or unbonded (elastic in compression only,
+//! Coulomb friction). Stresses vary linearly along each element and are integrated exactly,
+//! so every element carries a force *and* a moment: a fully bonded joint is exactly as stiff
+//! in bending as a parallel bond of radius `R`, and a fully unbonded one still resists
+//! rotation through the compressed end of the interface.
+//!
+//! Signs (see the project brief, `flat-joint-method.md` §1.4): normal force and stress are
+//! tension positive; the shear force is the force on piece 2 along t̂ = ẑ × n̂; the moment
+//! is the moment on piece 2 about the contact point (+ẑ). The engine applies
+//! `F2 = −fn_tension·n̂ + fs·t̂` and the couple `moment` to piece 2, the opposite to piece 1.
+//!
+//! This module is a pure kernel: it knows nothing of discs or walls, only of the increments
+//! of relative displacement the engine hands it each step.
+
+use crate::error::EngineError;
+
+/// Largest number of elements per interface. Elements live in a fixed inline array so that
+/// the per-step update never allocates; PFC2D materials use 1–4 elements.
+pub const MAX_ELEMENTS: usize = 8;
+
+/// What happens to an element's shear force when it breaks in shear.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum ShearBreak {
+    /// The shear force drops to zero and then rebuilds frictionally (PFC 7 `fj_resmode = 0`,
+    /// and PFC 6's only behaviour). The default.
+    #[default]
+    DropToZero,
+    /// The element keeps a residual Mohr–Coulomb strength (PFC 7 `fj_resmode = 1`): from the
+    /// break on, while the element is in compression its shear force is capped at
+    /// `(c_r − σ tanφ)·A_e` (σ = F^(e)/A_e ≤ 0, tension positive, φ the bond's friction
+    /// angle) *instead of* `μ|F^(e)|`; once it opens it carries no shear. PFC's exact form is
+    /// not published; this one is the brief's (§1.4.6).
+    Residual {
+        /// Residual cohesion c_r (Pa), ≥ 0.
+        cohesion: f64,
+    },
+}
+
+/// Material properties of a flat joint. Geometry and stiffness are derived from them at
+/// installation and then frozen; strengths can be changed later with
+/// [`FlatJoint::set_strengths`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlatJointProps {
+    /// Number of elements N along the interface, in `1..=MAX_ELEMENTS` (PFC `fj_nr`).
+    pub elements: usize,
+    /// Radius multiplier λ > 0: `R = λ·min(R1, R2)` (PFC `fj_rmul`).
+    pub radius_multiplier: f64,
+    /// Effective modulus E* (Pa), > 0: `k_n = E*/L` (PFC `fj_emod`).
+    pub emod: f64,
+    /// Stiffness ratio κ* = k_n/k_s, > 0 (PFC `fj_kratio`).
+    pub kratio: f64,
+    /// Tensile strength σ_c (Pa), ≥ 0, may be +∞ (PFC `fj_ten`).
+    pub tensile_strength: f64,
+    /// Cohesion c (Pa), ≥ 0, may be +∞ (PFC `fj_coh`).
+    pub cohesion: f64,
+    /// Local friction angle φ (rad) of the bonded shear strength, in [0, π/2) (PFC `fj_fa`,
+    /// which PFC gives in degrees).
+    pub friction_angle: f64,
+    /// Friction coefficient μ ≥ 0 of unbonded elements (PFC `fj_fric`).
+    pub friction: f64,
+    /// Shear-force rule after a shear break.
+    pub shear_break: ShearBreak,
+}
+
+/// `Ok` when `ok` holds for a non-NaN `value`, else the engine's parameter error.
+fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), EngineError> {
+    if ok && !value.is_nan() {
+        Ok(())
+    } else {
+        Err(EngineError::InvalidParameter {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
+/// Shortest length and bar length `(r, L)` of the deformability method: `(min(R1,R2), R1+R2)`
+/// for two discs, `(R1, R1)` for a disc on a wall (`r2 = None`).
+pub(crate) fn bar_geometry(r1: f64, r2: Option<f64>) -> (f64, f64) {
+    match r2 {
+        Some(r2) => (r1.min(r2), r1 + r2),
+        None => (r1, r1),
+    }
+}
+
+impl FlatJointProps {
+    /// Checks every field's range; the error names the field, its value and the valid range.
+    pub fn validate(&self) -> Result<(), EngineError> {
+        let n = self.elements;
+        check(
+            "elements",
+            n as f64,
+            (1..=MAX_ELEMENTS).contains(&n),
+            "an element count in 1..=8",
+        )?;
+        let l = self.radius_multiplier;
+        check(
+            "radius_multiplier",
+            l,
+            l > 0.0 && l.is_finite(),
+            "a multiplier > 0",
+        )?;
+        check(
+            "emod",
+            self.emod,
+            self.emod > 0.0 && self.emod.is_finite(),
+            "a modulus > 0",
+        )?;
+        let k = self.kratio;
+        check(
+            "kratio",
+            k,
+            k > 0.0 && k.is_finite(),
+            "a stiffness ratio > 0",
+        )?;
+        self.validate_strengths()
+    }
+
+    /// Checks the strength and friction fields only (the ones that may change after
+    /// installation).
+    fn validate_strengths(&self) -> Result<(), EngineError> {
+        let s = self.tensile_strength;
+        check(
+            "tensile_strength",
+            s,
+            s >= 0.0,
+            "a stress >= 0 (may be infinite)",
+        )?;
+        check(
+            "cohesion",
+            self.cohesion,
+            self.cohesion >= 0.0,
+            "a stress >= 0 (may be infinite)",
+        )?;
+        let phi = self.friction_angle;
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        check(
+            "friction_angle",
+            phi,
+            (0.0..half_pi).contains(&phi),
+            "an angle in [0, pi/2) rad",
+        )?;
+        let mu = self.friction;
+        check(
+            "friction",
+            mu,
+            mu >= 0.0 && mu.is_finite(),
+            "a friction coefficient >= 0",
+        )?;
+        if let ShearBreak::Residual { cohesion } = self.shear_break {
+            check(
+                "shear_break.cohesion",
+                cohesion,
+                cohesion >= 0.0,
+                "a stress >= 0 (may be infinite)",
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Interface half-length `R = λ·min(R1, R2)` (disc–wall, `r2 = None`: `λ·R1`) (m).
+    pub fn radius(&self, r1: f64, r2: Option<f64>) -> f64 {
+        self.radius_multiplier * bar_geometry(r1, r2).0
+    }
+
+    /// Stiffnesses `(k_n, k_s)` as stress per displacement (Pa/m): `k_n = E*/L` with
+    /// `L = R1 + R2` (disc–wall: `R1`), `k_s = k_n/κ*` (deformability method, brief §1.4.2).
+    pub fn stiffness(&self, r1: f64, r2: Option<f64>) -> (f64, f64) {
+        let kn = self.emod / bar_geometry(r1, r2).1;
+        (kn, kn / self.kratio)
+    }
+}
+
+/// Bond state of one element.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ElementState {
+    /// Bonded, intact (PFC `fj_state` 3).
+    Bonded,
+    /// Never bonded: installed slit or gapped (PFC `fj_state` 0).
+    Unbonded,
+    /// Bond broken in tension (PFC `fj_state` 1).
+    BrokenTension,
+    /// Bond broken in shear (PFC `fj_state` 2).
+    BrokenShear,
+}
+
+impl ElementState {
+    /// PFC's `fj_state` code: 3 bonded, 0 never bonded, 1 broken in tension, 2 in shear.
+    pub fn pfc_code(self) -> u8 {
+        match self {
+            ElementState::Bonded => 3,
+            ElementState::Unbonded => 0,
+            ElementState::BrokenTension => 1,
+            ElementState::BrokenShear => 2,
+        }
+    }
+
+    /// True for an intact bond.
+    pub fn is_bonded(self) -> bool {
+        self == ElementState::Bonded
+    }
+}
+
+/// How a bond broke. Shared by the flat joint and the parallel bond.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BreakMode {
+    /// Normal stress above the tensile strength.
+    Tension,
+    /// Shear stress above the Mohr–Coulomb shear strength.
+    Shear,
+}
+
+impl BreakMode {
+    /// PFC's `bond_break` callback code: 1 tension, 2 shear.
+    pub fn pfc_code(self) -> u8 {
+        match self {
+            BreakMode::Tension => 1,
+            BreakMode::Shear => 2,
+        }
+    }
+}
+
+/// One element that broke during an update: one crack.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ElementBreak {
+    /// Element index, 0-based from the `ξ = −R` end (PFC numbers from 1).
+    pub element: usize,
+    /// Failure mode.
+    pub mode: BreakMode,
+    /// Centroid offset ξ_e along t̂ from the contact point (m): the crack sits at
+    /// `x_c + ξ_e·t̂`.
+    pub offset: f64,
+    /// Element length L_e (m): the crack size.
+    pub length: f64,
+    /// Centroid normal stress at failure, tension positive (Pa).
+    pub sigma: f64,
+    /// Centroid shear stress magnitude at failure (Pa).
+    pub tau: f64,
+    /// Strain energy of the element just before the break minus just after (J).
+    pub energy: f64,
+}
+
+/// State of one element. The force and moment are recomputed every update from the joint's
+/// gap and rotation; only the state and the shear force are history.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Element {
+    /// Bond state.
+    pub state: ElementState,
+    /// Normal force F^(e) = t∫σ dξ, tension positive (N).
+    pub force: f64,
+    /// Own moment M^(e) = t∫σ(ξ − ξ_e) dξ about the element centroid, on piece 2 (N·m).
+    pub moment: f64,
+    /// Shear force S^(e) on piece 2 along t̂ (N).
+    pub shear: f64,
+    /// Whether the element slid (frictional cap reached) in the last update.
+    pub slip: bool,
+}
+
+impl Element {
+    const EMPTY: Element = Element {
+        state: ElementState::Unbonded,
+        force: 0.0,
+        moment: 0.0,
+        shear: 0.0,
+        slip: false,
+    };
+}
+
+/// Integrals of a linear stress `σ = k_n (g_m − θ v)` over `v ∈ [−w, w]` around the point
+/// `c` (offset from the element centroid), `g_m` the gap at `c`: returns `(F, M, U)`, the
+/// force `t∫σ`, the moment about the centroid `t∫σ(c + v)` and the strain energy
+/// `t∫½k_n g²`. `knt = k_n·t`. Centred form, so a tiny closed part gives a tiny result
+/// without cancellation.
+#[inline]
+fn integrate(knt: f64, gm: f64, theta: f64, c: f64, w: f64) -> (f64, f64, f64) {
+    let len = 2.0 * w;
+    let th_w2_3 = theta * w * w / 3.0;
+    let f = knt * len * gm;
+    let m = knt * len * (gm * c - th_w2_3);
+    let u = 0.5 * knt * len * (gm * gm + theta * th_w2_3);
+    (f, m, u)
+}
+
+/// Normal force, own moment and strain energy of an unbonded element with centroid gap `ge`
+/// and half-length `h`: the stress `k_n·min(0, g)` acts on the closed part only, where
+/// `g(u) = ge − θu < 0` (`u` from the centroid). For θ > 0 that is `u > ge/θ`, for θ < 0
+/// `u < ge/θ`, clipped to the element (brief §1.4.5).
+#[inline]
+fn unbonded(knt: f64, ge: f64, theta: f64, h: f64) -> (f64, f64, f64) {
+    let (p, q) = if theta > 0.0 {
+        ((ge / theta).clamp(-h, h), h)
+    } else if theta < 0.0 {
+        (-h, (ge / theta).clamp(-h, h))
+    } else if ge < 0.0 {
+        (-h, h)
+    } else {
+        return (0.0, 0.0, 0.0);
+    };
+    if q <= p {
+        return (0.0, 0.0, 0.0);
+    }
+    let c = 0.5 * (p + q);
+    let gm = ge - theta * c;
+    if gm >= 0.0 {
+        // Only reachable through rounding at a sliver of closure.
+        return (0.0, 0.0, 0.0);
+    }
+    integrate(knt, gm, theta, c, 0.5 * (q - p))
+}
+
+/// Per-contact state of a flat joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlatJoint {
+    /// Normal stiffness k_n (Pa/m).
+    kn: f64,
+    /// Shear stiffness k_s (Pa/m).
+    ks: f64,
+    /// Interface half-length R (m).
+    radius: f64,
+    /// Out-of-plane thickness t (m).
+    thickness: f64,
+    /// Number of elements N.
+    n: usize,
+    /// Element length L_e = 2R/N (m).
+    le: f64,
+    tensile_strength: f64,
+    cohesion: f64,
+    /// tan φ, cached: φ only enters through it.
+    tan_phi: f64,
+    friction: f64,
+    shear_break: ShearBreak,
+    /// Initial surface gap g₀ (m).
+    gap0: f64,
+    /// Surface gap g_s (m).
+    gap: f64,
+    /// Relative bend rotation θ_b (rad).
+    rotation: f64,
+    /// Accumulated shear displacement δ_s (m).
+    shear_disp: f64,
+    elements: [Element; MAX_ELEMENTS],
+    fn_tension: f64,
+    fs: f64,
+    moment: f64,
+    slip_work: f64,
+}
+
+impl FlatJoint {
+    /// Installs a flat joint between a disc of radius `r1` and a disc of radius `r2` (or a
+    /// wall, `r2 = None`) for thickness `thickness`, with the notional surfaces `gap0` apart
+    /// whatever the actual overlap, so the new joint is force-free (brief §1.4.4). All
+    /// elements are bonded if `bonded` (then `gap0` must be 0: bonded elements have zero
+    /// reference gap), otherwise unbonded: slit (`gap0 = 0`) or gapped (`gap0 > 0`).
+    ///
+    /// # Panics
+    ///
+    /// If `props` is invalid (see [`FlatJointProps::validate`]), a radius or the thickness
+    /// is not positive, `gap0` is negative, or `bonded` with `gap0 ≠ 0`. Installation is
+    /// rare, so it checks; validate the properties once beforehand for a clean error.
+    pub fn install(
+        props: &FlatJointProps,
+        r1: f64,
+        r2: Option<f64>,
+        thickness: f64,
+        gap0: f64,
+        bonded: bool,
+    ) -> FlatJoint {
+        if let Err(e) = props.validate() {
+            panic!("FlatJoint::install: {e}");
+        }
+        assert!(
+            r1 > 0.0 && r2.is_none_or(|r| r > 0.0),
+            "FlatJoint::install: radii must be > 0"
+        );
+        assert!(
+            thickness > 0.0,
+            "FlatJoint::install: thickness must be > 0, got {thickness}"
+        );
+        assert!(
+            gap0 >= 0.0 && gap0.is_finite(),
+            "FlatJoint::install: gap0 must be >= 0, got {gap0}"
+        );
+        assert!(
+            !bonded || gap0 == 0.0,
+            "FlatJoint::install: a bonded joint needs gap0 = 0, got {gap0}"
+        );
+        let (kn, ks) = props.stiffness(r1, r2);
+        let radius = props.radius(r1, r2);
+        let n = props.elements;
+        let state = if bonded {
+            ElementState::Bonded
+        } else {
+            ElementState::Unbonded
+        };
+        let mut elements = [Element::EMPTY; MAX_ELEMENTS];
+        for e in &mut elements[..n] {
+            e.state = state;
+        }
+        FlatJoint {
+            kn,
+            ks,
+            radius,
+            thickness,
+            n,
+            le: 2.0 * radius / n as f64,
+            tensile_strength: props.tensile_strength,
+            cohesion: props.cohesion,
+            tan_phi: props.friction_angle.tan(),
+            friction: props.friction,
+            shear_break: props.shear_break,
+            gap0,
+            gap: gap0,
+            rotation: 0.0,
+            shear_disp: 0.0,
+            elements,
+            fn_tension: 0.0,
+            fs: 0.0,
+            moment: 0.0,
+            slip_work: 0.0,
+        }
+    }
+
+    /// Replaces the strength and friction properties (σ_c, c, φ, μ, shear-break rule) with
+    /// those of `props`; geometry and stiffness stay frozen. Takes effect at the next update.
+    pub fn set_strengths(&mut self, props: &FlatJointProps) -> Result<(), EngineError> {
+        props.validate_strengths()?;
+        self.tensile_strength = props.tensile_strength;
+        self.cohesion = props.cohesion;
+        self.tan_phi = props.friction_angle.tan();
+        self.friction = props.friction;
+        self.shear_break = props.shear_break;
+        Ok(())
+    }
+
+    /// Advances the joint by one step of relative motion: `d_gap` = Δδ_n (opening positive),
+    /// `d_shear` = Δδ_s (piece 2 relative to piece 1 along t̂), `d_rot` = Δθ_b = (ω2 − ω1)Δt.
+    /// Updates every element (elastic step, then strength, then friction) and the totals,
+    /// and pushes one [`ElementBreak`] per element that broke, in element order.
+    #[inline]
+    pub fn update(&mut self, d_gap: f64, d_shear: f64, d_rot: f64, breaks: &mut Vec<ElementBreak>) {
+        self.gap += d_gap;
+        self.rotation += d_rot;
+        self.shear_disp += d_shear;
+        let (gs, theta) = (self.gap, self.rotation);
+        let knt = self.kn * self.thickness;
+        let le = self.le;
+        let h = 0.5 * le;
+        let ae = le * self.thickness;
+        let ks_ae = self.ks * ae;
+        let d_s = ks_ae * d_shear;
+        let (sigma_c, coh, tan_phi, mu) = (
+            self.tensile_strength,
+            self.cohesion,
+            self.tan_phi,
+            self.friction,
+        );
+        let residual = match self.shear_break {
+            ShearBreak::DropToZero => None,
+            ShearBreak::Residual { cohesion } => Some(cohesion * ae),
+        };
+        let (mut fn_sum, mut fs_sum, mut m_sum) = (0.0, 0.0, 0.0);
+        let mut slip_work = 0.0;
+        for (i, el) in self.elements[..self.n].iter_mut().enumerate() {
+            let xi = -self.radius + (i as f64 + 0.5) * le;
+            let ge = gs - theta * xi;
+            let mut shear = el.shear - d_s;
+            let mut slip = false;
+            let (f, m) = if el.state == ElementState::Bonded {
+                let (f, m, u) = integrate(knt, ge, theta, 0.0, h);
+                let sigma = f / ae;
+                let tau = shear.abs() / ae;
+                let mode = if sigma > sigma_c {
+                    Some(BreakMode::Tension)
+                } else if tau > coh - sigma * tan_phi {
+                    Some(BreakMode::Shear)
+                } else {
+                    None
+                };
+                match mode {
+                    None => (f, m),
+                    Some(mode) => {
+                        let before = u + 0.5 * shear * shear / ks_ae;
+                        let (f, m, u) = unbonded(knt, ge, theta, h);
+                        shear = match (mode, residual) {
+                            (BreakMode::Shear, Some(cr_a)) => {
+                                el.state = ElementState::BrokenShear;
+                                let limit = if f < 0.0 {
+                                    (cr_a - f * tan_phi).max(0.0)
+                                } else {
+                                    0.0
+                                };
+                                shear.clamp(-limit, limit)
+                            }
+                            (BreakMode::Shear, None) => {
+                                el.state = ElementState::BrokenShear;
+                                0.0
+                            }
+                            (BreakMode::Tension, _) => {
+                                el.state = ElementState::BrokenTension;
+                                0.0
+                            }
+                        };
+                        let after = u + 0.5 * shear * shear / ks_ae;
+                        breaks.push(ElementBreak {
+                            element: i,
+                            mode,
+                            offset: xi,
+                            length: le,
+                            sigma,
+                            tau,
+                            energy: before - after,
+                        });
+                        (f, m)
+                    }
+                }
+            } else {
+                let (f, m, _) = unbonded(knt, ge, theta, h);
+                if f < 0.0 {
+                    let limit = match (el.state, residual) {
+                        (ElementState::BrokenShear, Some(cr_a)) => (cr_a - f * tan_phi).max(0.0),
+                        _ => -mu * f,
+                    };
+                    if shear.abs() > limit {
+                        // The spring gives back (|S| − limit)/(k_s A_e) of travel as sliding.
+                        slip_work += limit * (shear.abs() - limit) / ks_ae;
+                        shear = limit.copysign(shear);
+                        slip = true;
+                    }
+                } else {
+                    shear = 0.0;
+                }
+                (f, m)
+            };
+            *el = Element {
+                state: el.state,
+                force: f,
+                moment: m,
+                shear,
+                slip,
+            };
+            fn_sum += f;
+            fs_sum += shear;
+            m_sum += f * xi + m;
+        }
+        self.fn_tension = fn_sum;
+        self.fs = fs_sum;
+        self.moment = m_sum;
+        self.slip_work += slip_work;
+    }
+
+    /// Normal force ΣF^(e), tension positive (N).
+    pub fn fn_tension(&self) -> f64 {
+        self.fn_tension
+    }
+
+    /// Shear force ΣS^(e) on piece 2 along t̂ (N).
+    pub fn fs(&self) -> f64 {
+        self.fs
+    }
+
+    /// Moment on piece 2 about the contact point, Σ(F^(e)ξ_e + M^(e)) (N·m, +ẑ). For a bonded
+    /// joint bent by θ_b it is the restoring −k_n·I·θ_b (brief §1.4.7).
+    pub fn moment(&self) -> f64 {
+        self.moment
+    }
+
+    /// Stiffnesses for the critical time step `(k_n A, k_s A, k_n I)` (N/m, N/m, N·m/rad)
+    /// with `A = 2Rt`, `I = 2R³t/3`: the fully bonded values whatever the damage, which is
+    /// conservative and keeps the time step from jumping as bonds break (brief §1.4.9).
+    pub fn timestep_stiffness(&self) -> (f64, f64, f64) {
+        let a = 2.0 * self.radius * self.thickness;
+        let i = a * self.radius * self.radius / 3.0;
+        (self.kn * a, self.ks * a, self.kn * i)
+    }
+
+    /// True while at least one element is bonded.
+    pub fn is_bonded(&self) -> bool {
+        self.elements().iter().any(|e| e.state.is_bonded())
+    }
+
+    /// Number of bonded elements.
+    pub fn bonded_elements(&self) -> usize {
+        self.elements()
+            .iter()
+            .filter(|e| e.state.is_bonded())
+            .count()
+    }
+
+    /// True while the joint carries load: some element bonded or in compression.
+    pub fn is_active(&self) -> bool {
+        self.elements()
+            .iter()
+            .any(|e| e.state.is_bonded() || e.force < 0.0)
+    }
+
+    /// Elastic energy stored in element `e` (J): `t∫½k_n g² dξ` over its loaded part plus
+    /// `S²/(2 k_s A_e)`.
+    ///
+    /// # Panics
+    ///
+    /// If `e` is not below [`FlatJoint::element_count`].
+    pub fn element_strain_energy(&self, e: usize) -> f64 {
+        let el = &self.elements()[e];
+        let knt = self.kn * self.thickness;
+        let h = 0.5 * self.le;
+        let ge = self.gap - self.rotation * self.element_offset(e);
+        let normal = if el.state.is_bonded() {
+            integrate(knt, ge, self.rotation, 0.0, h).2
+        } else {
+            unbonded(knt, ge, self.rotation, h).2
+        };
+        normal + 0.5 * el.shear * el.shear / (self.ks * self.le * self.thickness)
+    }
+
+    /// Elastic energy stored in the joint (J).
+    pub fn strain_energy(&self) -> f64 {
+        (0..self.n).map(|e| self.element_strain_energy(e)).sum()
+    }
+
+    /// Work dissipated by friction on unbonded elements since installation (J).
+    pub fn slip_work(&self) -> f64 {
+        self.slip_work
+    }
+
+    /// True when no element is bonded and the accumulated relative displacement exceeds the
+    /// joint diameter 2R: the faces have slid past each other and the contact may be
+    /// deleted (brief §1.4.8). The full displacement (normal and shear) is used, as the
+    /// brief decides, since PFC's choice is unknown.
+    pub fn slid_past(&self) -> bool {
+        !self.is_bonded() && self.relative_displacement().length() > 2.0 * self.radius
+    }
+
+    /// Accumulated relative displacement since installation in the contact frame:
+    /// `(normal, shear) = (g_s − g₀, δ_s)` (m).
+    pub fn relative_displacement(&self) -> glam::DVec2 {
+        glam::DVec2::new(self.gap - self.gap0, self.shear_disp)
+    }
+
+    /// Current surface gap g_s (m), opening positive.
+    pub fn gap(&self) -> f64 {
+        self.gap
+    }
+
+    /// Initial surface gap g₀ (m).
+    pub fn gap0(&self) -> f64 {
+        self.gap0
+    }
+
+    /// Relative bend rotation θ_b (rad).
+    pub fn rotation(&self) -> f64 {
+        self.rotation
+    }
+
+    /// Accumulated shear displacement δ_s (m).
+    pub fn shear_displacement(&self) -> f64 {
+        self.shear_disp
+    }
+
+    /// Interface half-length R (m).
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// Out-of-plane thickness t (m).
+    pub fn thickness(&self) -> f64 {
+        self.thickness
+    }
+
+    /// Normal and shear stiffness `(k_n, k_s)` (Pa/m).
+    pub fn stiffness(&self) -> (f64, f64) {
+        (self.kn, self.ks)
+    }
+
+    /// Number of elements N.
+    pub fn element_count(&self) -> usize {
+        self.n
+    }
+
+    /// Element length L_e = 2R/N (m).
+    pub fn element_length(&self) -> f64 {
+        self.le
+    }
+
+    /// Centroid offset ξ_e = −R + (e + ½)L_e of element `e` (0-based) along t̂ (m).
+    pub fn element_offset(&self, e: usize) -> f64 {
+        -self.radius + (e as f64 + 0.5) * self.le
+    }
+
+    /// The N elements, from the `ξ = −R` end.
+    pub fn elements(&self) -> &[Element] {
+        &self.elements[..self.n]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// §1.4.12 set-up: R1 = R2 = 6.25 mm, λ = 0.8, N = 4, k_n = 2.32e12, k_s = 1.0087e12 Pa/m.
+    const R_BALL: f64 = 6.25e-3;
+    const KN: f64 = 2.32e12;
+    const KS: f64 = 1.0087e12;
+
+    /// Properties giving stiffnesses `kn`, `ks` for bar length `l`, with huge strengths.
+    fn props(n: usize, lambda: f64, kn: f64, ks: f64, l: f64) -> FlatJointProps {
+        FlatJointProps {
+            elements: n,
+            radius_multiplier: lambda,
+            emod: kn * l,
+            kratio: kn / ks,
+            tensile_strength: 1e20,
+            cohesion: 1e20,
+            friction_angle: 0.0,
+            friction: 0.0,
+            shear_break: ShearBreak::DropToZero,
+        }
+    }
+
+    fn two_grains(bonded: bool) -> (FlatJointProps, FlatJoint) {
+        let p = props(4, 0.8, KN, KS, 2.0 * R_BALL);
+        (
+            p,
+            FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, bonded),
+        )
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
+    }
+
+    fn weaken(fj: &mut FlatJoint, p: &FlatJointProps) {
+        let mut w = *p;
+        w.tensile_strength = 1e-20;
+        w.cohesion = 1e-20;
+        fj.set_strengths(&w).unwrap();
+    }
+
+    #[test]
+    fn geometry_and_stiffness_of_the_two_grain_case() {
+        let (_, fj) = two_grains(true);
+        assert!(rel(fj.radius(), 5e-3) < 1e-12);
+        assert!(rel(fj.element_length(), 2.5e-3) < 1e-12);
+        assert!(rel(fj.stiffness().0, KN) < 1e-12);
+        assert!(rel(fj.stiffness().1, KS) < 1e-12);
+        let offsets: Vec<f64> = (0..4).map(|e| fj.element_offset(e)).collect();
+        for (o, want) in offsets.iter().zip([-3.75e-3, -1.25e-3, 1.25e-3, 3.75e-3]) {
+            assert!((o - want).abs() < 1e-15);
+        }
+        let (ka, ksa, ki) = fj.timestep_stiffness();
+        assert!(rel(ka, KN * 0.01) < 1e-12);
+        assert!(rel(ksa, KS * 0.01) < 1e-12);
+        assert!(rel(ki, KN * 2.0 * 1.25e-7 / 3.0) < 1e-12);
+        assert_eq!((fj.fn_tension(), fj.fs(), fj.moment()), (0.0, 0.0, 0.0));
+        assert_eq!(fj.bonded_elements(), 4);
+        // Disc on a wall: L = R1, R = λR1.
+        let p = props(2, 0.5, KN, KS, 4e-3);
+        let w = FlatJoint::install(&p, 4e-3, None, 1.0, 0.0, true);
+        assert!(rel(w.radius(), 2e-3) < 1e-12);
+        assert!(rel(w.stiffness().0, KN) < 1e-12);
+    }
+
+    #[test]
+    fn two_grain_tension_then_all_elements_break() {
+        let (p, mut fj) = two_grains(true);
+        let mut breaks = Vec::new();
+        for _ in 0..20_000 {
+            fj.update(0.05e-6, 0.0, 0.0, &mut breaks);
+        }
+        assert!(breaks.is_empty());
+        assert!(rel(fj.fn_tension(), 2.32e7) < 1e-9, "{}", fj.fn_tension());
+        assert!(fj.moment().abs() < 1e-9 * 2.32e7 * 5e-3);
+        for e in fj.elements() {
+            assert!(rel(e.force, 5.8e6) < 1e-9);
+        }
+        // Stored energy ½ F δ with δ = 1 mm.
+        let stored = fj.strain_energy();
+        assert!(rel(stored, 0.5 * 2.32e7 * 1e-3) < 1e-9);
+
+        weaken(&mut fj, &p);
+        fj.update(0.0, 0.0, 0.0, &mut breaks);
+        assert_eq!(breaks.len(), 4);
+        for (i, b) in breaks.iter().enumerate() {
+            assert_eq!((b.element, b.mode), (i, BreakMode::Tension));
+            assert!(rel(b.sigma, KN * 1e-3) < 1e-9);
+            assert!((b.offset - fj.element_offset(i)).abs() < 1e-15);
+            assert_eq!(b.length, fj.element_length());
+        }
+        assert!(rel(breaks.iter().map(|b| b.energy).sum(), stored) < 1e-12);
+        assert!(
+            fj.elements()
+                .iter()
+                .all(|e| e.state == ElementState::BrokenTension)
+        );
+        assert_eq!(
+            (fj.fn_tension(), fj.moment(), fj.strain_energy()),
+            (0.0, 0.0, 0.0)
+        );
+        assert!(!fj.is_bonded());
+        assert!(!fj.is_active());
+    }
+
+    #[test]
+    fn two_grain_bending_is_restoring_then_tension_side_breaks() {
+        let (p, mut fj) = two_grains(true);
+        let mut breaks = Vec::new();
+        for _ in 0..20_000 {
+            fj.update(0.0, 0.0, 20e-6, &mut breaks);
+        }
+        assert!(breaks.is_empty());
+        let theta = fj.rotation();
+        assert!(rel(theta, 0.4) < 1e-9);
+        let i = 2.0 * 5e-3_f64.powi(3) / 3.0;
+        // §1.4.7: M = −k_n I θ_b, restoring for θ_b > 0.
+        assert!(rel(fj.moment(), -KN * i * theta) < 1e-9, "{}", fj.moment());
+        assert!(rel(fj.moment(), -7.7333e4) < 1e-4);
+        assert!(fj.fn_tension().abs() < 1e-6);
+
+        weaken(&mut fj, &p);
+        fj.update(0.0, 0.0, 0.0, &mut breaks);
+        // θ_b > 0 opens the ξ < 0 side: elements 0 and 1 break, 2 and 3 stay bonded.
+        let broken: Vec<(usize, BreakMode)> = breaks.iter().map(|b| (b.element, b.mode)).collect();
+        assert_eq!(broken, [(0, BreakMode::Tension), (1, BreakMode::Tension)]);
+        let states: Vec<ElementState> = fj.elements().iter().map(|e| e.state).collect();
+        use ElementState::*;
+        assert_eq!(states, [BrokenTension, BrokenTension, Bonded, Bonded]);
+        // What is left is the compressed half: M = −k_n θ R³/3, F = −k_n θ R²/2.
+        let r: f64 = 5e-3;
+        assert!(rel(fj.moment(), -KN * theta * r.powi(3) / 3.0) < 1e-9);
+        assert!(rel(fj.fn_tension(), -KN * theta * r * r / 2.0) < 1e-9);
+    }
+
+    #[test]
+    fn unbonded_slit_joint_resists_rotation_with_integrated_element_moments() {
+        let p = FlatJointProps {
+            tensile_strength: 0.0,
+            cohesion: 0.0,
+            ..props(4, 0.8, KN, KS, 12.5e-3)
+        };
+        let mut fj = FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, false);
+        let mut breaks = Vec::new();
+        fj.update(0.0, 0.0, 0.2, &mut breaks);
+        assert!(breaks.is_empty());
+        let r: f64 = 5e-3;
+        assert!(rel(fj.moment(), -KN * 0.2 * r.powi(3) / 3.0) < 1e-12);
+        assert!(rel(fj.moment(), -1.9333e4) < 1e-4);
+        assert!(rel(fj.fn_tension(), -KN * 0.2 * r * r / 2.0) < 1e-12);
+        assert!(rel(fj.fn_tension(), -5.8e6) < 1e-12);
+        // A centroid-lumped variant (no own element moments) would give only 1.8125e4 N·m.
+        let lumped: f64 = fj
+            .elements()
+            .iter()
+            .enumerate()
+            .map(|(e, el)| el.force * fj.element_offset(e))
+            .sum();
+        assert!(rel(lumped, -1.8125e4) < 1e-12);
+        assert!((fj.moment() - lumped).abs() > 1e3);
+        // Same check on the bonded joint: lumping gives k_n I θ (1 − 1/N²).
+        let (_, mut b) = two_grains(true);
+        b.update(0.0, 0.0, 0.2, &mut breaks);
+        let lumped: f64 = b
+            .elements()
+            .iter()
+            .enumerate()
+            .map(|(e, el)| el.force * b.element_offset(e))
+            .sum();
+        let ki = b.timestep_stiffness().2;
+        assert!(rel(lumped, -ki * 0.2 * (1.0 - 1.0 / 16.0)) < 1e-12);
+        assert!(rel(b.moment(), -ki * 0.2) < 1e-12);
+    }
+
+    #[test]
+    fn partly_closed_element_integrates_its_closed_part_only() {
+        // N = 1, gap g_s > 0 and rotation θ: closed for ξ > ξ* = g_s/θ.
+        let p = FlatJointProps {
+            tensile_strength: 0.0,
+            cohesion: 0.0,
+            ..props(1, 1.0, 1e9, 1e9, 2.0)
+        };
+        let mut fj = FlatJoint::install(&p, 1.0, Some(1.0), 1.0, 0.0, false);
+        fj.update(0.25, 0.0, 1.0, &mut Vec::new());
+        // g(ξ) = 0.25 − ξ on [0.25, 1]: F = −k_n·0.75²/2, moment about ξ=0: ∫(0.25−ξ)ξ.
+        let f = -1e9 * 0.75 * 0.75 / 2.0;
+        let m = 1e9 * (0.25 * (1.0 - 0.0625) / 2.0 - (1.0 - 0.015625) / 3.0);
+        assert!(rel(fj.fn_tension(), f) < 1e-12);
+        assert!(rel(fj.moment(), m) < 1e-12);
+        let u = 0.5 * 1e9 * 0.75f64.powi(3) / 3.0;
+        assert!(rel(fj.strain_energy(), u) < 1e-12);
+        // Negative rotation mirrors it.
+        let mut fj = FlatJoint::install(&p, 1.0, Some(1.0), 1.0, 0.0, false);
+        fj.update(0.25, 0.0, -1.0, &mut Vec::new());
+        assert!(rel(fj.fn_tension(), f) < 1e-12);
+        assert!(rel(fj.moment(), -m) < 1e-12);
+    }
+
+    #[test]
+    fn gapped_joint_is_force_free_until_it_closes() {
+        let p = props(2, 1.0, 1e9, 5e8, 2.0);
+        let mut fj = FlatJoint::install(&p, 1.0, Some(1.0), 1.0, 1e-3, false);
+        let mut breaks = Vec::new();
+        fj.update(-0.5e-3, 1e-4, 0.0, &mut breaks);
+        assert_eq!((fj.fn_tension(), fj.fs(), fj.moment()), (0.0, 0.0, 0.0));
+        fj.update(-1e-3, 0.0, 0.0, &mut breaks);
+        assert!(rel(fj.fn_tension(), -1e9 * 2.0 * 0.5e-3) < 1e-12);
+        assert!(fj.is_active() && !fj.is_bonded());
+    }
+
+    #[test]
+    fn unbonded_friction_cap_and_slip_work() {
+        let mut p = props(2, 1.0, 1e9, 5e8, 2.0);
+        p.friction = 0.5;
+        let mut fj = FlatJoint::install(&p, 1.0, Some(1.0), 1.0, 0.0, false);
+        let mut breaks = Vec::new();
+        fj.update(-1e-3, 0.0, 0.0, &mut breaks);
+        let fnc = fj.fn_tension(); // −2e6 N
+        fj.update(0.0, 0.5e-3, 0.0, &mut breaks);
+        // Elastic: S = −k_s A δ = −5e5 N, below μ|F| = 1e6 N.
+        assert!(rel(fj.fs(), -5e8 * 2.0 * 0.5e-3) < 1e-12);
+        assert_eq!(fj.slip_work(), 0.0);
+        fj.update(0.0, 2e-3, 0.0, &mut breaks);
+        assert!(rel(fj.fs(), 0.5 * fnc) < 1e-12);
+        assert!(fj.elements().iter().all(|e| e.slip));
+        // Trial −2.5e6 N over a cap of 1e6 N (totals): slip travel 1.5e6/(k_s A) = 1.5 mm.
+        assert!(rel(fj.slip_work(), 1e6 * 1.5e-3) < 1e-12);
+        // Opening drops the shear.
+        fj.update(2e-3, 0.0, 0.0, &mut breaks);
+        assert_eq!((fj.fn_tension(), fj.fs()), (0.0, 0.0));
+    }
+
+    #[test]
+    fn residual_shear_break_keeps_residual_strength() {
+        let mut p = props(1, 1.0, 1e9, 1e9, 2.0);
+        p.cohesion = 1e6;
+        p.tensile_strength = 1e6;
+        p.friction_angle = 0.5;
+        p.friction = 0.1;
+        p.shear_break = ShearBreak::Residual { cohesion: 2e5 };
+        let mut fj = FlatJoint::install(&p, 1.0, Some(1.0), 1.0, 0.0, true);
+        let mut breaks = Vec::new();
+        // σ = −1e6 Pa (A_e = 2 m²), S = 8e6 N, τ = 4e6 > 1e6 + 1e6·tan 0.5 ≈ 1.546e6 Pa.
+        fj.update(-1e-3, -4e-3, 0.0, &mut breaks);
+        assert_eq!(breaks.len(), 1);
+        assert_eq!(breaks[0].mode, BreakMode::Shear);
+        let cap = (2e5 + 1e6 * 0.5f64.tan()) * 2.0;
+        assert!(rel(fj.fs(), cap) < 1e-12);
+        assert_eq!(fj.elements()[0].state, ElementState::BrokenShear);
+        let before = 0.5 * 1e9 * 2.0 * 1e-6 + 0.5 * (8e6f64).powi(2) / 2e9;
+        let after = 0.5 * 1e9 * 2.0 * 1e-6 + 0.5 * cap * cap / 2e9;
+        assert!(rel(breaks[0].energy, before - after) < 1e-12);
+        // Further sliding stays at the residual cap, not at μ|F|.
+        fj.update(0.0, -1e-3, 0.0, &mut breaks);
+        assert!(rel(fj.fs(), cap) < 1e-12);
+        assert!(fj.slip_work() > 0.0);
+        // DropToZero resets it and then friction takes over.
+        p.shear_break = ShearBreak::DropToZero;
+        let mut fj = FlatJoint::install(&p, 1.0, Some(1.0), 1.0, 0.0, true);
+        fj.update(-1e-3, -4e-3, 0.0, &mut breaks);
+        assert_eq!(fj.fs(), 0.0);
+        fj.update(0.0, -1e-3, 0.0, &mut breaks);
+        assert!(rel(fj.fs(), 0.1 * 2e6) < 1e-12);
+    }
+
+    #[test]
+    fn slid_past_needs_no_bond_and_more_than_the_diameter() {
+        let p = props(2, 0.5, 1e9, 1e9, 2.0);
+        let mut fj = FlatJoint::install(&p, 1.0, Some(1.0), 1.0, 0.0, true);
+        let mut breaks = Vec::new();
+        fj.update(0.0, 1.5, 0.0, &mut breaks);
+        assert!(fj.is_bonded() && !fj.slid_past()); // still bonded: never deletable
+        let mut fj = FlatJoint::install(&p, 1.0, Some(1.0), 1.0, 0.0, false);
+        fj.update(0.6, 0.7, 0.0, &mut breaks);
+        assert!(!fj.slid_past()); // |δ| ≈ 0.922 < 2R = 1
+        fj.update(0.0, 0.2, 0.0, &mut breaks);
+        assert!(fj.slid_past()); // |(0.6, 0.9)| ≈ 1.08 > 1
+    }
+
+    #[test]
+    fn validate_names_the_bad_field() {
+        let good = props(4, 0.8, KN, KS, 12.5e-3);
+        assert!(good.validate().is_ok());
+        let name = |p: FlatJointProps| match p.validate() {
+            Err(EngineError::InvalidParameter { name, .. }) => name,
+            other => panic!("expected an error, got {other:?}"),
+        };
+        assert_eq!(
+            name(FlatJointProps {
+                elements: 0,
+                ..good
+            }),
+            "elements"
+        );
+        assert_eq!(
+            name(FlatJointProps {
+                elements: 9,
+                ..good
+            }),
+            "elements"
+        );
+        assert_eq!(
+            name(FlatJointProps {
+                radius_multiplier: 0.0,
+                ..good
+            }),
+            "radius_multiplier"
+        );
+        assert_eq!(name(FlatJointProps { emod: -1.0, ..good }), "emod");
+        assert_eq!(
+            name(FlatJointProps {
+                kratio: 0.0,
+                ..good
+            }),
+            "kratio"
+        );
+        assert_eq!(
+            name(FlatJointProps {
+                tensile_strength: -1.0,
+                ..good
+            }),
+            "tensile_strength"
+        );
+        assert_eq!(
+            name(FlatJointProps {
+                cohesion: f64::NAN,
+                ..good
+            }),
+            "cohesion"
+        );
+        assert_eq!(
+            name(FlatJointProps {
+                friction_angle: 1.6,
+                ..good
+            }),
+            "friction_angle"
+        );
+        assert_eq!(
+            name(FlatJointProps {
+                friction_angle: -0.1,
+                ..good
+            }),
+            "friction_angle"
+        );
+        assert_eq!(
+            name(FlatJointProps {
+                friction: -0.1,
+                ..good
+            }),
+            "friction"
+        );
+        let bad = FlatJointProps {
+            shear_break: ShearBreak::Residual { cohesion: -1.0 },
+            ..good
+        };
+        assert_eq!(name(bad), "shear_break.cohesion");
+        let inf = FlatJointProps {
+            tensile_strength: f64::INFINITY,
+            cohesion: f64::INFINITY,
+            ..good
+        };
+        assert!(inf.validate().is_ok());
+        let msg = FlatJointProps {
+            elements: 0,
+            ..good
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(msg.contains("elements") && msg.contains("1..=8"), "{msg}");
+    }
+
+    #[test]
+    #[should_panic(expected = "gap0 = 0")]
+    fn bonded_install_across_a_gap_panics() {
+        FlatJoint::install(
+            &props(2, 1.0, 1e9, 1e9, 2.0),
+            1.0,
+            Some(1.0),
+            1.0,
+            1e-4,
+            true,
+        );
+    }
+
+    proptest! {
+        #[test]
+        fn bonded_joint_stiffness_is_exact(
+            n in 1usize..=8,
+            lambda in 0.1f64..2.0,
+            r1 in 1e-4f64..1e-2,
+            r2 in 1e-4f64..1e-2,
+            t in 0.1f64..2.0,
+            theta in -1e-3f64..1e-3,
+            d in -1e-6f64..1e-6,
+        ) {
+            prop_assume!(theta.abs() > 1e-9 && d.abs() > 1e-12);
+            let p = props(n, lambda, KN, KS, r1 + r2);
+            let (kn, ks) = p.stiffness(r1, Some(r2));
+            let r = lambda * r1.min(r2);
+            let a = 2.0 * r * t;
+            let i = 2.0 * r.powi(3) * t / 3.0;
+            let mut breaks = Vec::new();
+            let mut fj = FlatJoint::install(&p, r1, Some(r2), t, 0.0, true);
+            fj.update(0.0, 0.0, theta, &mut breaks);
+            prop_assert!(rel(fj.moment() / theta, -kn * i) < 1e-9);
+            prop_assert!(fj.fn_tension().abs() < 1e-9 * kn * a * theta.abs() * r);
+            let mut fj = FlatJoint::install(&p, r1, Some(r2), t, 0.0, true);
+            fj.update(d, 0.0, 0.0, &mut breaks);
+            prop_assert!(rel(fj.fn_tension() / d, kn * a) < 1e-9);
+            prop_assert!(fj.moment().abs() < 1e-9 * kn * a * d.abs() * r);
+            fj.update(-d, d, 0.0, &mut breaks);
+            prop_assert!(rel(fj.fs() / d, -ks * a) < 1e-9);
+            prop_assert!(breaks.is_empty());
+        }
+
+        #[test]
+        fn tension_break_exactly_above_tensile_strength(
+            n in 1usize..=8,
+            sigma_c in 1e3f64..1e8,
+            eps in 1e-8f64..1e-3,
+        ) {
+            let mut p = props(n, 0.8, KN, KS, 12.5e-3);
+            p.tensile_strength = sigma_c;
+            p.cohesion = 0.0; // τ = 0 is not above c = 0: no shear break
+            for (factor, breaks_expected) in [(1.0 - eps, false), (1.0 + eps, true)] {
+                let mut fj = FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, true);
+                let mut breaks = Vec::new();
+                fj.update(sigma_c * factor / KN, 0.0, 0.0, &mut breaks);
+                prop_assert_eq!(!breaks.is_empty(), breaks_expected);
+                if breaks_expected {
+                    prop_assert_eq!(breaks.len(), n);
+                    prop_assert!(breaks.iter().all(|b| b.mode == BreakMode::Tension && b.sigma > sigma_c));
+                    prop_assert_eq!(fj.fn_tension(), 0.0);
+                } else {
+                    prop_assert_eq!(fj.bonded_elements(), n);
+                    let ae = fj.element_length() * fj.thickness();
+                    prop_assert!(fj.elements().iter().all(|e| e.force / ae < sigma_c));
+                }
+            }
+        }
+
+        #[test]
+        fn single_element_breaks_in_bending_at_its_centroid_stress(
+            n in 2usize..=8,
+            sigma_c in 1e3f64..1e8,
+            eps in 1e-8f64..1e-3,
+        ) {
+            // Outermost tension-side element (e = 0) reaches σ_c first.
+            let mut p = props(n, 0.8, KN, KS, 12.5e-3);
+            p.tensile_strength = sigma_c;
+            let probe = FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, true);
+            let xi0 = probe.element_offset(0);
+            for (factor, broken) in [(1.0 - eps, 0), (1.0 + eps, 1)] {
+                let mut fj = probe.clone();
+                let mut breaks = Vec::new();
+                // σ_0 = k_n(−θ ξ_0) with ξ_0 < 0.
+                fj.update(0.0, 0.0, sigma_c * factor / (KN * -xi0), &mut breaks);
+                prop_assert_eq!(breaks.len(), broken);
+                prop_assert_eq!(fj.bonded_elements(), n - broken);
+                if broken == 1 {
+                    prop_assert_eq!(breaks[0].element, 0);
+                    prop_assert_eq!(fj.elements()[0].state, ElementState::BrokenTension);
+                }
+            }
+        }
+
+        #[test]
+        fn shear_break_exactly_at_mohr_coulomb_strength(
+            n in 1usize..=8,
+            coh in 1e3f64..1e7,
+            phi in 0.0f64..1.4,
+            compression in 0.0f64..1e7,
+            eps in 1e-8f64..1e-3,
+            sign in prop::bool::ANY,
+        ) {
+            let mut p = props(n, 0.8, KN, KS, 12.5e-3);
+            p.cohesion = coh;
+            p.friction_angle = phi;
+            p.friction = 0.3;
+            let tau_c = coh + compression * phi.tan();
+            let ds = if sign { 1.0 } else { -1.0 } * tau_c / KS;
+            for (factor, breaks_expected) in [(1.0 - eps, false), (1.0 + eps, true)] {
+                let mut fj = FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, true);
+                let mut breaks = Vec::new();
+                fj.update(-compression / KN, ds * factor, 0.0, &mut breaks);
+                prop_assert_eq!(!breaks.is_empty(), breaks_expected);
+                if breaks_expected {
+                    prop_assert_eq!(breaks.len(), n);
+                    for b in &breaks {
+                        prop_assert_eq!(b.mode, BreakMode::Shear);
+                        prop_assert!(b.tau > b.sigma.mul_add(-phi.tan(), coh));
+                    }
+                    prop_assert!(fj.elements().iter().all(|e| e.state == ElementState::BrokenShear));
+                    prop_assert_eq!(fj.fs(), 0.0);
+                    // The compressive normal force survives the break.
+                    let a = 2.0 * 0.8 * R_BALL;
+                    prop_assert!(compression == 0.0 || rel(fj.fn_tension(), -compression * a) < 1e-9);
+                } else {
+                    prop_assert_eq!(fj.bonded_elements(), n);
+                }
+            }
+        }
+
+        #[test]
+        fn unbonded_elements_never_carry_tension(
+            n in 1usize..=8,
+            gap0 in 0.0f64..1e-6,
+            mu in 0.0f64..1.0,
+            steps in prop::collection::vec((-1e-6f64..1e-6, -1e-6f64..1e-6, -1e-3f64..1e-3), 1..40),
+        ) {
+            let mut p = props(n, 0.8, KN, KS, 12.5e-3);
+            p.friction = mu;
+            let mut fj = FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, gap0, false);
+            let mut breaks = Vec::new();
+            for (dg, ds, dr) in steps {
+                fj.update(dg, ds, dr, &mut breaks);
+                prop_assert!(fj.fn_tension() <= 0.0);
+                for e in fj.elements() {
+                    prop_assert!(e.force <= 0.0);
+                    prop_assert!(e.shear.abs() <= -mu * e.force * (1.0 + 1e-12));
+                }
+                prop_assert!(fj.strain_energy() >= 0.0);
+            }
+            prop_assert!(breaks.is_empty());
+        }
+
+        #[test]
+        fn tension_break_releases_the_stored_energy(
+            n in 1usize..=8,
+            gs in 1e-7f64..1e-6,
+            tilt in -0.99f64..0.99,
+            ds in -1e-6f64..1e-6,
+        ) {
+            // Open everywhere: |θ|R < g_s.
+            let p = props(n, 0.8, KN, KS, 12.5e-3);
+            let mut fj = FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, true);
+            let mut breaks = Vec::new();
+            fj.update(gs, ds, tilt * gs / fj.radius(), &mut breaks);
+            let stored: Vec<f64> = (0..n).map(|e| fj.element_strain_energy(e)).collect();
+            let total = fj.strain_energy();
+            let mut weak = p;
+            weak.tensile_strength = 0.0;
+            weak.cohesion = 0.0;
+            fj.set_strengths(&weak).unwrap();
+            fj.update(0.0, 0.0, 0.0, &mut breaks);
+            prop_assert_eq!(breaks.len(), n);
+            for (b, u) in breaks.iter().zip(&stored) {
+                prop_assert_eq!(b.mode, BreakMode::Tension);
+                prop_assert!(rel(b.energy, *u) < 1e-12);
+            }
+            prop_assert_eq!(fj.strain_energy(), 0.0);
+            prop_assert!(rel(breaks.iter().map(|b| b.energy).sum(), total) < 1e-12);
+        }
+
+        #[test]
+        fn bonded_strain_energy_is_the_work_done(
+            n in 1usize..=8,
+            gs in -1e-6f64..1e-6,
+            theta in -1e-3f64..1e-3,
+            ds in -1e-6f64..1e-6,
+        ) {
+            // Linear springs: U = ½(F_n g_s − M θ_b − S δ_s) with the kernel's signs
+            // (F_n tension positive, M = −k_n I θ_b, S = −k_s A δ_s).
+            let p = props(n, 0.8, KN, KS, 12.5e-3);
+            let mut fj = FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, true);
+            fj.update(gs, ds, theta, &mut Vec::new());
+            let work = 0.5 * (fj.fn_tension() * gs - fj.moment() * theta - fj.fs() * ds);
+            prop_assert!((fj.strain_energy() - work).abs() <= 1e-9 * work.abs().max(1e-30));
+        }
+    }
+}
