@@ -50,6 +50,7 @@ pub(crate) fn advance(
         .zip(moment.par_iter_mut())
         .zip(applied.par_iter_mut())
         .zip(disp.par_iter_mut())
+        .with_min_len(crate::MIN_PAR_LEN)
         .enumerate()
         .map(|(i, (((((((x, v), th), w), f_out), m_out), a_out), d))| {
             let weight = mass[i] * ctx.gravity;

@@ -7,8 +7,9 @@ use glam::DVec2;
 /// How the time step is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Timestep {
-    /// `safety × min_b sqrt(m_b / k_b)` over discs (translational and rotational), recomputed
-    /// whenever the contact list changes. `safety` in (0, 1]; PFC-like default 0.8.
+    /// `safety × min_b sqrt(m_b / k_b)` over discs (per translational axis and rotational,
+    /// see [`crate::timestep::disc_stiffness`]), recomputed whenever the contact list changes.
+    /// `safety` in (0, 1]; PFC-like default 0.8.
     Auto {
         /// Safety factor f_s.
         safety: f64,

@@ -1,18 +1,23 @@
 //! Critical time step from masses and contact stiffnesses (PFC's rule), and density scaling.
 
-use crate::contact::Contact;
 use crate::contact::detect::Adjacency;
+use crate::contact::{self, Contact};
 use crate::particles::Particles;
+use crate::walls::Wall;
 use rayon::prelude::*;
 
-/// Sums of the timestep stiffnesses acting on each disc: translational and rotational.
+/// Timestep stiffness of each disc: (translational, rotational).
 ///
-/// Every listed contact counts, loaded or not, because a pair in the list may close within
-/// the next steps. Rotation gets `k_s·R²` per contact (lever arm bounded by the radius) plus
-/// the law's own rotational stiffness. `floor` is the stiffness a disc without any contact
-/// would meet on its first one, so isolated discs still get a finite step.
+/// Translational: the larger diagonal entry of the disc's stiffness matrix,
+/// `k_x = Σ (k_n n_x² + k_s t_x²)` and likewise `k_y`, so that `sqrt(m/k)` is the
+/// single-degree-of-freedom period scale of each axis (PFC's per-DOF rule). Rotational:
+/// `Σ (k_s R² + k_rot)` with the lever arm bounded by the radius. Every listed contact
+/// counts, loaded or not, because a listed pair may close before the next rebuild. `floor` is
+/// the stiffness a disc without any contact would meet on its first one, so isolated discs
+/// still get a finite step.
 pub fn disc_stiffness(
     p: &Particles,
+    walls: &[Wall],
     contacts: &[Contact],
     adj: &Adjacency,
     floor: impl Fn(usize) -> (f64, f64) + Sync,
@@ -21,12 +26,17 @@ pub fn disc_stiffness(
         .into_par_iter()
         .map(|i| {
             let r2 = p.radius[i] * p.radius[i];
-            let (mut kt, mut kr) = (0.0, 0.0);
+            let (mut kx, mut ky, mut kr) = (0.0, 0.0, 0.0);
             for &e in adj.of(i) {
-                let (kn, ks, rot) = contacts[(e >> 1) as usize].law.timestep_stiffness();
-                kt += kn + ks;
+                let c = &contacts[(e >> 1) as usize];
+                let (kn, ks, rot) = c.law.timestep_stiffness();
+                let n = contact::frame(c, p, walls).normal;
+                let (nx2, ny2) = (n.x * n.x, n.y * n.y);
+                kx += kn * nx2 + ks * ny2;
+                ky += kn * ny2 + ks * nx2;
                 kr += rot + ks * r2;
             }
+            let kt = kx.max(ky);
             if kt == 0.0 { floor(i) } else { (kt, kr) }
         })
         .collect()

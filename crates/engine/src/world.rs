@@ -151,9 +151,9 @@ impl World {
         let t = self.params.thickness;
         let bb = self.ball_ball;
         let p = &self.particles;
-        let k = timestep::disc_stiffness(p, &self.contacts, &self.adjacency, |i| {
+        let k = timestep::disc_stiffness(p, &self.walls, &self.contacts, &self.adjacency, |i| {
             let (kn, ks) = bb.stiffness(p.radius[i], Some(p.radius[i]), t);
-            (kn + ks, ks * p.radius[i] * p.radius[i])
+            (kn, ks * p.radius[i] * p.radius[i])
         });
         self.dt = match self.params.timestep {
             Timestep::Auto { safety } => timestep::critical(p, &k, safety),
@@ -171,7 +171,7 @@ impl World {
         let dt = self.dt;
         let ctx = ForceContext { dt, viscous: self.params.viscous_damping };
         let (p, walls) = (&self.particles, &self.walls);
-        self.contacts.par_iter_mut().for_each(|c| contact::evaluate(c, p, walls, ctx));
+        self.contacts.par_iter_mut().with_min_len(crate::MIN_PAR_LEN).for_each(|c| contact::evaluate(c, p, walls, ctx));
         for w in self.walls.iter_mut() {
             w.force = DVec2::ZERO;
             w.moment = 0.0;

@@ -1,1 +1,5 @@
-//! Virtual rock laboratory built on the engine.
+//! rockdem-lab: the virtual rock laboratory on top of the engine — packings, specimens and
+//! the benchmark scene.
+
+pub mod bench;
+pub mod packing;

@@ -1,0 +1,109 @@
+//! `rockdem bench`: particle-steps per second of the stepping loop on the benchmark scene.
+
+use anyhow::{Context, bail};
+use clap::{Args, ValueEnum};
+use rockdem_lab::bench::{self, BenchScene};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Contact law of the benchmark.
+#[derive(Clone, Copy, Debug, ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BenchLaw {
+    /// Linear springs with Coulomb friction.
+    Linear,
+}
+
+/// Options of `rockdem bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Contact law between the discs.
+    #[arg(long, value_enum, default_value = "linear")]
+    law: BenchLaw,
+    /// Number of discs (radii uniform in [0.4, 0.6] mm).
+    #[arg(long, default_value_t = 10_000)]
+    particles: usize,
+    /// Steps to time (after packing).
+    #[arg(long, default_value_t = 10_000)]
+    steps: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Seed of the packing.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print the result as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct BenchResult {
+    law: BenchLaw,
+    particles: usize,
+    contacts: usize,
+    active_contacts: usize,
+    steps: u64,
+    threads: usize,
+    rebuilds: u64,
+    dt_s: f64,
+    packing_s: f64,
+    stepping_s: f64,
+    particle_steps_per_second: f64,
+}
+
+/// Runs the benchmark and prints its figure.
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    if args.particles < 2 {
+        bail!("--particles {}: expected at least 2 discs", args.particles);
+    }
+    if args.steps == 0 {
+        bail!("--steps 0: expected at least 1 step to time");
+    }
+    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
+    if threads == 0 {
+        bail!("--threads 0: expected at least 1 thread");
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("starting the thread pool")?;
+    let result = pool.install(|| -> anyhow::Result<BenchResult> {
+        let t0 = Instant::now();
+        let mut world = bench::build(BenchScene { particles: args.particles, seed: args.seed })
+            .context("packing the benchmark scene")?;
+        world.refresh()?;
+        let packing_s = t0.elapsed().as_secs_f64();
+        let rebuilds0 = world.rebuilds();
+        let t1 = Instant::now();
+        world.run(args.steps).context("stepping the benchmark scene")?;
+        let stepping_s = t1.elapsed().as_secs_f64();
+        Ok(BenchResult {
+            law: args.law,
+            particles: world.particles.len(),
+            contacts: world.contacts().len(),
+            active_contacts: world.contacts().iter().filter(|c| c.law.is_active()).count(),
+            steps: args.steps,
+            threads,
+            rebuilds: world.rebuilds() - rebuilds0,
+            dt_s: world.dt()?,
+            packing_s,
+            stepping_s,
+            particle_steps_per_second: world.particles.len() as f64 * args.steps as f64 / stepping_s,
+        })
+    })?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&result)?);
+    } else {
+        println!(
+            "{:.3e} particle-steps/s  ({} discs, {} contacts ({} loaded), {} steps in {:.2} s, {} thread(s), {} rebuilds, law {:?})",
+            result.particle_steps_per_second,
+            result.particles,
+            result.contacts,
+            result.active_contacts,
+            result.steps,
+            result.stepping_s,
+            result.threads,
+            result.rebuilds,
+            result.law
+        );
+    }
+    Ok(())
+}
