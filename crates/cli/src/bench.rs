@@ -64,7 +64,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if threads == 0 {
         bail!("--threads 0: expected at least 1 thread");
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("starting the thread pool")?;
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("starting the thread pool")?;
     let result = pool.install(|| -> anyhow::Result<BenchResult> {
         let t0 = Instant::now();
         let mut world = bench::build(BenchScene { particles: args.particles, seed: args.seed })

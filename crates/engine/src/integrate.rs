@@ -1,7 +1,7 @@
 //! Law of motion: gather contact forces per disc in a fixed order, apply local damping and
 //! advance with the central-difference (velocity Verlet) scheme.
 
-use crate::contact::Contact;
+use crate::contact::Load;
 use crate::contact::detect::Adjacency;
 use crate::particles::Particles;
 use glam::DVec2;
@@ -11,8 +11,8 @@ use rayon::prelude::*;
 pub(crate) struct Motion {
     /// Largest squared displacement since the last contact-list rebuild.
     pub max_drift2: f64,
-    /// Lowest index of a disc that blew up, with the distance it moved.
-    pub bad: Option<(usize, f64)>,
+    /// Lowest index of a disc that blew up.
+    pub bad: Option<usize>,
 }
 
 /// Settings of one motion update.
@@ -32,15 +32,26 @@ fn damp(f: f64, v: f64, alpha: f64) -> f64 {
 /// for any thread count), then integrates velocity, position and rotation.
 pub(crate) fn advance(
     p: &mut Particles,
-    contacts: &[Contact],
+    loads: &[Load],
     adj: &Adjacency,
     anchor: &[DVec2],
     ctx: &MotionContext,
 ) -> Motion {
     let dt = ctx.dt;
     let Particles {
-        pos, vel, rot, spin, radius, mass, inertial_mass, inertial_inertia, force, moment,
-        applied, disp, fixity, ..
+        pos,
+        vel,
+        rot,
+        spin,
+        radius,
+        mass,
+        inertial_mass,
+        inertial_inertia,
+        force,
+        moment,
+        disp,
+        fixity,
+        ..
     } = p;
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
@@ -48,17 +59,14 @@ pub(crate) fn advance(
         .zip(spin.par_iter_mut())
         .zip(force.par_iter_mut())
         .zip(moment.par_iter_mut())
-        .zip(applied.par_iter_mut())
         .zip(disp.par_iter_mut())
         .with_min_len(crate::MIN_PAR_LEN)
         .enumerate()
-        .map(|(i, (((((((x, v), th), w), f_out), m_out), a_out), d))| {
-            let weight = mass[i] * ctx.gravity;
-            let mut f = weight;
+        .map(|(i, ((((((x, v), th), w), f_out), m_out), d))| {
+            let mut f = mass[i] * ctx.gravity;
             let mut m = 0.0;
-            let mut a = weight.length();
             for &e in adj.of(i) {
-                let c = &contacts[(e >> 1) as usize];
+                let c = &loads[(e >> 1) as usize];
                 if e & 1 == 0 {
                     f -= c.force;
                     m += c.moment1;
@@ -66,11 +74,9 @@ pub(crate) fn advance(
                     f += c.force;
                     m += c.moment2;
                 }
-                a += c.force.length();
             }
             *f_out = f;
             *m_out = m;
-            *a_out = a;
             let fix = fixity[i];
             let (im, ii) = (inertial_mass[i], inertial_inertia[i]);
             if !fix.vx {
@@ -86,12 +92,8 @@ pub(crate) fn advance(
             *x += step;
             *d += step;
             *th += *w * dt;
-            let travel = step.length();
-            let bad = if !(x.is_finite() && v.is_finite() && w.is_finite()) || travel > 0.5 * radius[i] {
-                Some((i, travel))
-            } else {
-                None
-            };
+            let finite = x.is_finite() && v.is_finite() && w.is_finite();
+            let bad = (!finite || step.length_squared() > 0.25 * radius[i] * radius[i]).then_some(i);
             Motion { max_drift2: (*x - anchor[i]).length_squared(), bad }
         })
         .reduce(
@@ -99,7 +101,7 @@ pub(crate) fn advance(
             |a, b| Motion {
                 max_drift2: a.max_drift2.max(b.max_drift2),
                 bad: match (a.bad, b.bad) {
-                    (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
+                    (Some(x), Some(y)) => Some(x.min(y)),
                     (x, y) => x.or(y),
                 },
             },

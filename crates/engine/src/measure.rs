@@ -16,13 +16,18 @@ pub fn ordered_sum<T: Sync>(items: &[T], f: impl Fn(&T) -> f64 + Sync) -> f64 {
     parts.iter().sum()
 }
 
-/// PFC's `ratio-average`: mean unbalanced force over mean applied force, over the discs that
-/// are not fully fixed. 0 when nothing is loaded.
+/// PFC's `ratio-average`: mean unbalanced force over mean applied force (the sum of the
+/// magnitudes of the contact and body forces on a disc), over the discs that are not fully
+/// fixed, for the last step. 0 when nothing is loaded.
 pub fn unbalanced_ratio(w: &World) -> f64 {
     let p = &w.particles;
+    let (loads, adj) = (w.loads(), w.adjacency());
     let free: Vec<usize> = (0..p.len()).filter(|&i| p.fixity[i] != crate::Fixity::ALL).collect();
     let unbalanced = ordered_sum(&free, |&i| p.force[i].length());
-    let applied = ordered_sum(&free, |&i| p.applied[i]);
+    let applied = ordered_sum(&free, |&i| {
+        let contacts: f64 = adj.of(i).iter().map(|&e| loads[(e >> 1) as usize].force.length()).sum();
+        contacts + (p.mass[i] * w.params.gravity).length()
+    });
     if applied > 0.0 { unbalanced / applied } else { 0.0 }
 }
 
@@ -30,7 +35,9 @@ pub fn unbalanced_ratio(w: &World) -> f64 {
 pub fn kinetic_energy(w: &World) -> f64 {
     let p = &w.particles;
     let idx: Vec<usize> = (0..p.len()).collect();
-    ordered_sum(&idx, |&i| 0.5 * p.mass[i] * p.vel[i].length_squared() + 0.5 * p.inertia[i] * p.spin[i] * p.spin[i])
+    ordered_sum(&idx, |&i| {
+        0.5 * p.mass[i] * p.vel[i].length_squared() + 0.5 * p.inertia[i] * p.spin[i] * p.spin[i]
+    })
 }
 
 /// Elastic energy stored in all contacts (J).
@@ -121,16 +128,17 @@ pub fn average_stress(w: &World, region: Region) -> DMat2 {
     let parts: Vec<DMat2> = w
         .contacts()
         .par_chunks(CHUNK)
-        .map(|chunk| {
+        .zip(w.loads().par_chunks(CHUNK))
+        .map(|(chunk, loads)| {
             let mut s = DMat2::ZERO;
-            for c in chunk {
+            for (c, l) in chunk.iter().zip(loads) {
                 let f = contact::frame(c, p, &w.walls);
                 if !region.contains(f.point) {
                     continue;
                 }
                 let x1 = p.pos[c.i as usize];
                 let branch = if c.is_wall() { f.point - x1 } else { p.pos[c.j as usize] - x1 };
-                s += outer(c.force, branch);
+                s += outer(l.force, branch);
             }
             s
         })
@@ -170,12 +178,8 @@ pub fn coordination_number(w: &World) -> f64 {
     if n == 0 {
         return 0.0;
     }
-    let ends: usize = w
-        .contacts()
-        .iter()
-        .filter(|c| c.law.is_active())
-        .map(|c| if c.is_wall() { 1 } else { 2 })
-        .sum();
+    let ends: usize =
+        w.contacts().iter().filter(|c| c.law.is_active()).map(|c| if c.is_wall() { 1 } else { 2 }).sum();
     ends as f64 / n as f64
 }
 

@@ -89,7 +89,9 @@ impl StepParams {
         let d = self.activation_distance;
         check("activation_distance", d, d >= 0.0, "a length >= 0")?;
         match self.timestep {
-            Timestep::Auto { safety } => check("timestep.safety", safety, safety > 0.0 && safety <= 1.0, "a factor in (0, 1]"),
+            Timestep::Auto { safety } => {
+                check("timestep.safety", safety, safety > 0.0 && safety <= 1.0, "a factor in (0, 1]")
+            }
             Timestep::Fixed(dt) => check("timestep", dt, dt > 0.0, "a time step > 0"),
             Timestep::DensityScaled { dt, safety } => {
                 check("timestep", dt, dt > 0.0, "a time step > 0")?;

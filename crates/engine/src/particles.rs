@@ -53,9 +53,6 @@ pub struct Particles {
     pub force: Vec<DVec2>,
     /// Net moment of the last evaluation (N·m).
     pub moment: Vec<f64>,
-    /// Sum of the magnitudes of the forces acting on the disc: the "applied" force of the
-    /// unbalanced-force ratio (N).
-    pub applied: Vec<f64>,
     /// Displacement accumulated since it was last zeroed (m), for outputs and tests.
     pub disp: Vec<DVec2>,
     /// Prescribed degrees of freedom.
@@ -89,7 +86,6 @@ impl Particles {
         self.inertial_inertia.push(inertia);
         self.force.push(DVec2::ZERO);
         self.moment.push(0.0);
-        self.applied.push(0.0);
         self.disp.push(DVec2::ZERO);
         self.fixity.push(Fixity::FREE);
         self.len() - 1
@@ -139,7 +135,6 @@ impl Particles {
         compact(&mut self.inertial_inertia, &map);
         compact(&mut self.force, &map);
         compact(&mut self.moment, &map);
-        compact(&mut self.applied, &map);
         compact(&mut self.disp, &map);
         compact(&mut self.fixity, &map);
         map
@@ -152,10 +147,6 @@ impl Particles {
 
     /// Mean radius, or 0 for an empty set.
     pub fn mean_radius(&self) -> f64 {
-        if self.is_empty() {
-            0.0
-        } else {
-            self.radius.iter().sum::<f64>() / self.len() as f64
-        }
+        if self.is_empty() { 0.0 } else { self.radius.iter().sum::<f64>() / self.len() as f64 }
     }
 }

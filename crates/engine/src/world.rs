@@ -2,7 +2,7 @@
 //! resultants, motion.
 
 use crate::contact::detect::{self, Adjacency};
-use crate::contact::{self, Contact, ForceContext, Law, Linear, LinearProps};
+use crate::contact::{self, Contact, ForceContext, Law, Linear, LinearProps, Load};
 use crate::error::EngineError;
 use crate::integrate::{self, MotionContext};
 use crate::params::{StepParams, Timestep};
@@ -28,6 +28,7 @@ pub struct World {
     /// Simulated time (s).
     pub time: f64,
     contacts: Vec<Contact>,
+    loads: Vec<Load>,
     adjacency: Adjacency,
     /// Index of the first disc–wall contact (they sort after all disc–disc ones).
     first_wall_contact: usize,
@@ -52,6 +53,7 @@ impl World {
             step: 0,
             time: 0.0,
             contacts: Vec::new(),
+            loads: Vec::new(),
             adjacency: Adjacency::default(),
             first_wall_contact: 0,
             anchor: Vec::new(),
@@ -85,6 +87,16 @@ impl World {
     /// The contacts, sorted by key.
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
+    }
+
+    /// The loads of the last step, aligned with [`World::contacts`].
+    pub fn loads(&self) -> &[Load] {
+        &self.loads
+    }
+
+    /// For each disc, its contacts (CSR table), valid until the next rebuild.
+    pub fn adjacency(&self) -> &Adjacency {
+        &self.adjacency
     }
 
     /// Mutable access to the contacts' laws and state (not to their identity).
@@ -129,7 +141,7 @@ impl World {
         let mut keys = detect::ball_pairs(&self.particles, reach);
         keys.extend(detect::wall_pairs(&self.particles, &self.walls, self.skin()));
         let (p, walls, bb) = (&self.particles, &self.walls, self.ball_ball);
-        let dropped = detect::merge(&mut self.contacts, &keys, |key| {
+        let merged = detect::merge(&mut self.contacts, &keys, |key| {
             let c = Contact::new(key, Law::Linear(Linear::new(0.0, 0.0, 0.0)));
             let (props, r2) = if c.is_wall() {
                 (walls[c.j as usize].props, None)
@@ -139,7 +151,9 @@ impl World {
             let (kn, ks) = props.stiffness(p.radius[c.i as usize], r2, t);
             Contact { law: Law::Linear(Linear::new(kn, ks, props.friction)), ..c }
         });
-        self.retired_slip_work += dropped.iter().map(|c| c.law.slip_work()).sum::<f64>();
+        self.retired_slip_work += merged.dropped.iter().map(|c| c.law.slip_work()).sum::<f64>();
+        let old = std::mem::take(&mut self.loads);
+        self.loads = merged.origin.iter().map(|o| o.map_or(Load::default(), |k| old[k as usize])).collect();
         self.adjacency = Adjacency::build(self.particles.len(), &self.contacts);
         self.first_wall_contact = self.contacts.partition_point(|c| !c.is_wall());
         self.anchor.clone_from(&self.particles.pos);
@@ -171,21 +185,26 @@ impl World {
         let dt = self.dt;
         let ctx = ForceContext { dt, viscous: self.params.viscous_damping };
         let (p, walls) = (&self.particles, &self.walls);
-        self.contacts.par_iter_mut().with_min_len(crate::MIN_PAR_LEN).for_each(|c| contact::evaluate(c, p, walls, ctx));
+        self.contacts
+            .par_iter_mut()
+            .zip(self.loads.par_iter_mut())
+            .with_min_len(crate::MIN_PAR_LEN)
+            .for_each(|(c, l)| contact::evaluate(c, l, p, walls, ctx));
         for w in self.walls.iter_mut() {
             w.force = DVec2::ZERO;
             w.moment = 0.0;
         }
-        for c in &self.contacts[self.first_wall_contact..] {
+        let first = self.first_wall_contact;
+        for (c, l) in self.contacts[first..].iter().zip(&self.loads[first..]) {
             let w = &mut self.walls[c.j as usize];
             let (i, p) = (c.i as usize, &self.particles);
             let point = contact::wall_frame(p.pos[i], p.radius[i], w).point;
-            w.force += c.force;
-            w.moment += (point - w.centre()).perp_dot(c.force) + c.moment2;
+            w.force += l.force;
+            w.moment += (point - w.centre()).perp_dot(l.force) + l.moment2;
         }
         let motion = integrate::advance(
             &mut self.particles,
-            &self.contacts,
+            &self.loads,
             &self.adjacency,
             &self.anchor,
             &MotionContext { dt, damping: self.params.local_damping, gravity: self.params.gravity },
@@ -197,8 +216,9 @@ impl World {
         }
         self.step += 1;
         self.time += dt;
-        if let Some((i, travel)) = motion.bad {
+        if let Some(i) = motion.bad {
             let p = &self.particles;
+            let travel = (p.vel[i] * dt).length();
             return Err(if travel.is_finite() && p.pos[i].is_finite() && p.vel[i].is_finite() {
                 EngineError::Unstable { step: self.step, particle: i, travel, radius: p.radius[i], dt }
             } else {

@@ -38,7 +38,10 @@ fn elastic_head_on_collision_conserves_energy_and_momentum() {
     let momentum = p.mass[0] * p.vel[0] + p.mass[1] * p.vel[1];
     let e = measure::kinetic_energy(&w);
     assert!((e - e0).abs() < 1e-6 * e0, "kinetic energy {e0} -> {e}");
-    assert!((momentum - momentum0).length() < 1e-14 * momentum0.length().max(p.mass[0]), "{momentum0:?} -> {momentum:?}");
+    assert!(
+        (momentum - momentum0).length() < 1e-14 * momentum0.length().max(p.mass[0]),
+        "{momentum0:?} -> {momentum:?}"
+    );
     // Head on: the discs exchange momentum along x only and do not spin.
     assert!(p.vel[0].y.abs() < 1e-15 && p.spin[0] == 0.0 && p.spin[1] == 0.0);
     // 1D elastic collision: v1' = ((m1 − m2)v1 + 2 m2 v2)/(m1 + m2).

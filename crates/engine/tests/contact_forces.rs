@@ -7,7 +7,10 @@ use rockdem_engine::{Fixity, Law, LinearProps, StepParams, Timestep, Wall, World
 const PROPS: LinearProps = LinearProps { emod: 5.0e8, kratio: 2.0, friction: 0.3 };
 
 fn world(dt: f64) -> World {
-    World::new(StepParams { timestep: Timestep::Fixed(dt), local_damping: 0.0, ..StepParams::default() }, PROPS)
+    World::new(
+        StepParams { timestep: Timestep::Fixed(dt), local_damping: 0.0, ..StepParams::default() },
+        PROPS,
+    )
 }
 
 fn linear(w: &World, k: usize) -> rockdem_engine::Linear {
@@ -25,7 +28,7 @@ fn normal_force_is_kn_times_overlap_for_two_discs() {
     w.particles.fixity = vec![Fixity::ALL; 2];
     w.cycle().unwrap();
     let kn = 2.0 * r2 * 1.0 * PROPS.emod / (r1 + r2);
-    let f = w.contacts()[0].force;
+    let f = w.loads()[0].force;
     assert!((f.x - kn * overlap).abs() < 1e-9 * kn * overlap, "{f:?} vs {}", kn * overlap);
     assert_eq!(f.y, 0.0);
     // Each disc receives the contact force, equal and opposite.
@@ -92,6 +95,9 @@ fn shear_force_grows_by_ks_times_increment_then_slips_at_mu_fn() {
     // Sliding off-centre also opens the overlap by (v·t)²/(2d), 4e-4 of it at the slip point,
     // so slip starts within that fraction before the step at which k_s·v·t reaches μ·F_n.
     let slip_step = slip_step.expect("the contact never slipped") as f64;
-    assert!(slip_step <= steps_to_slip.ceil() && slip_step >= 0.999 * steps_to_slip, "{slip_step} vs {steps_to_slip}");
+    assert!(
+        slip_step <= steps_to_slip.ceil() && slip_step >= 0.999 * steps_to_slip,
+        "{slip_step} vs {steps_to_slip}"
+    );
     assert!(w.friction_work() > 0.0);
 }

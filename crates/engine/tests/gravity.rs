@@ -10,7 +10,12 @@ const G: f64 = 9.81;
 /// normal overlap so it does not bounce. Returns the model and the downhill unit vector.
 fn disc_on_incline(theta: f64, mu: f64, damping: f64) -> (World, DVec2) {
     let props = LinearProps { emod: 1.0e8, kratio: 1.5, friction: mu };
-    let params = StepParams { local_damping: damping, gravity: DVec2::new(0.0, -G), timestep: Timestep::Auto { safety: 0.5 }, ..StepParams::default() };
+    let params = StepParams {
+        local_damping: damping,
+        gravity: DVec2::new(0.0, -G),
+        timestep: Timestep::Auto { safety: 0.5 },
+        ..StepParams::default()
+    };
     let mut w = World::new(params, props);
     let downhill = DVec2::new(theta.cos(), -theta.sin());
     let normal = DVec2::new(theta.sin(), theta.cos());

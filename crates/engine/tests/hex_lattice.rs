@@ -22,7 +22,12 @@ struct Lattice {
 fn lattice(props: LinearProps, thickness: f64) -> Lattice {
     let d = 2.0 * R * (1.0 - PRECOMPRESSION);
     let h = 0.5 * 3f64.sqrt() * d;
-    let params = StepParams { thickness, timestep: Timestep::Fixed(1.0e-3), local_damping: 0.0, ..StepParams::default() };
+    let params = StepParams {
+        thickness,
+        timestep: Timestep::Fixed(1.0e-3),
+        local_damping: 0.0,
+        ..StepParams::default()
+    };
     let mut world = World::new(params, props);
     for row in 0..ROWS {
         for col in 0..COLS {
@@ -77,7 +82,10 @@ fn check(kn_over_ks: f64, thickness: f64) {
     assert!((s.x_axis.x / STRAIN - c12).abs() < 1e-3 * c11);
     // ... and a simple shear loads it with the shear modulus G = E/(2(1 + ν)).
     let mut l = lattice(props, thickness);
-    let s = stress_response(&mut l, DMat2::from_cols(DVec2::new(0.0, 0.5 * STRAIN), DVec2::new(0.5 * STRAIN, 0.0)));
+    let s = stress_response(
+        &mut l,
+        DMat2::from_cols(DVec2::new(0.0, 0.5 * STRAIN), DVec2::new(0.5 * STRAIN, 0.0)),
+    );
     let g_exact = e_exact / (2.0 * (1.0 + nu_exact));
     let g = s.x_axis.y / STRAIN;
     assert!((g - g_exact).abs() < 1e-3 * g_exact, "G = {g}, expected {g_exact}");

@@ -65,6 +65,21 @@ pub fn random_sequential(radii: &[f64], rect: Rect, rng: &mut Xoshiro256PlusPlus
     Some(placed)
 }
 
+/// Indices of `pos` sorted by cell (rows of square cells of side `cell`, serpentine within
+/// rows), so that discs close in space are close in memory: the contact loop then reads
+/// its neighbours from cache.
+pub fn spatial_order(pos: &[DVec2], rect: Rect, cell: f64) -> Vec<usize> {
+    let nx = ((rect.size().x / cell).ceil() as i64).max(1);
+    let key = |x: DVec2| {
+        let d = x - rect.min;
+        let (cx, cy) = (((d.x / cell) as i64).clamp(0, nx - 1), (d.y / cell) as i64);
+        cy * nx + if cy % 2 == 0 { cx } else { nx - 1 - cx }
+    };
+    let mut order: Vec<usize> = (0..pos.len()).collect();
+    order.sort_by_key(|&k| (key(pos[k]), k));
+    order
+}
+
 /// A packing request: discs with radii uniform in a range, filling a box of the given
 /// aspect ratio to a target porosity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,7 +114,11 @@ pub struct Packed {
 /// Builds a dense packing: random sequential addition at half size, then growth to full
 /// size in 50 increments with calming, then cycling until the unbalanced-force ratio is
 /// below 8e-3 (fistPkg's packing limit) or `max_steps` is reached.
-pub fn pack(spec: &PackSpec, params: rockdem_engine::StepParams, max_steps: u64) -> Result<Packed, EngineError> {
+pub fn pack(
+    spec: &PackSpec,
+    params: rockdem_engine::StepParams,
+    max_steps: u64,
+) -> Result<Packed, EngineError> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
     let (rlo, rhi) = spec.radius;
     let radii: Vec<f64> = (0..spec.count).map(|_| rlo + (rhi - rlo) * rng.random::<f64>()).collect();
@@ -115,10 +134,13 @@ pub fn pack(spec: &PackSpec, params: rockdem_engine::StepParams, max_steps: u64)
     })?;
     let frictionless = LinearProps { friction: 0.0, ..spec.contact };
     let mut world = World::new(params, frictionless);
-    for (x, r) in pos.iter().zip(&small) {
-        world.add_disc(*x, *r, spec.density);
+    let order = spatial_order(&pos, rect, 2.0 * rhi);
+    let radii: Vec<f64> = order.iter().map(|&k| radii[k]).collect();
+    for &k in &order {
+        world.add_disc(pos[k], small[k], spec.density);
     }
-    let (a, b, c, d) = (rect.min, DVec2::new(rect.max.x, rect.min.y), rect.max, DVec2::new(rect.min.x, rect.max.y));
+    let (a, b, c, d) =
+        (rect.min, DVec2::new(rect.max.x, rect.min.y), rect.max, DVec2::new(rect.min.x, rect.max.y));
     for (p, q) in [(a, b), (b, c), (c, d), (d, a)] {
         world.add_wall(Wall::new(p, q, frictionless));
     }

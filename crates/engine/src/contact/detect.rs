@@ -94,40 +94,56 @@ pub fn wall_pairs(p: &Particles, walls: &[Wall], reach: f64) -> Vec<u64> {
     keys
 }
 
+/// Result of a merge.
+pub struct Merged {
+    /// For each contact of the new list, its index in the old list (`None`: new pair).
+    pub origin: Vec<Option<u32>>,
+    /// Contacts no longer in range and not persistent.
+    pub dropped: Vec<Contact>,
+}
+
 /// Merges the sorted candidate keys into the sorted contact list: known pairs keep their
 /// state, new pairs get `make(key)`, and pairs no longer in range are dropped unless their
-/// law is persistent. Returns the dropped contacts.
+/// law is persistent.
 pub fn merge(
     contacts: &mut Vec<Contact>,
     candidates: &[u64],
     mut make: impl FnMut(u64) -> Contact,
-) -> Vec<Contact> {
+) -> Merged {
     let old = std::mem::take(contacts);
     let mut merged = Vec::with_capacity(candidates.len().max(old.len()));
+    let mut origin = Vec::with_capacity(merged.capacity());
     let mut dropped = Vec::new();
-    let mut old = old.into_iter().peekable();
-    for &key in candidates {
-        while let Some(c) = old.next_if(|c| c.key < key) {
+    let mut old = old.into_iter().enumerate().peekable();
+    let mut keep_or_drop =
+        |(k, c): (usize, Contact), merged: &mut Vec<Contact>, origin: &mut Vec<Option<u32>>| {
             if c.law.is_persistent() {
                 merged.push(c);
+                origin.push(Some(k as u32));
             } else {
                 dropped.push(c);
             }
+        };
+    for &key in candidates {
+        while let Some(entry) = old.next_if(|(_, c)| c.key < key) {
+            keep_or_drop(entry, &mut merged, &mut origin);
         }
-        match old.next_if(|c| c.key == key) {
-            Some(c) => merged.push(c),
-            None => merged.push(make(key)),
+        match old.next_if(|(_, c)| c.key == key) {
+            Some((k, c)) => {
+                merged.push(c);
+                origin.push(Some(k as u32));
+            }
+            None => {
+                merged.push(make(key));
+                origin.push(None);
+            }
         }
     }
-    for c in old {
-        if c.law.is_persistent() {
-            merged.push(c);
-        } else {
-            dropped.push(c);
-        }
+    for entry in old {
+        keep_or_drop(entry, &mut merged, &mut origin);
     }
     *contacts = merged;
-    dropped
+    Merged { origin, dropped }
 }
 
 /// For each disc, the contacts it takes part in, in contact order: a CSR table whose
@@ -214,12 +230,14 @@ mod tests {
         lin.fs = 7.0;
         let mut contacts = vec![Contact::new(ball_ball_key(0, 1), Law::Linear(lin))];
         let fresh = |k| Contact::new(k, Law::Linear(Linear::new(1.0, 1.0, 0.5)));
-        let dropped = merge(&mut contacts, &[ball_ball_key(0, 1), ball_ball_key(1, 2)], fresh);
-        assert!(dropped.is_empty());
+        let m = merge(&mut contacts, &[ball_ball_key(0, 1), ball_ball_key(1, 2)], fresh);
+        assert!(m.dropped.is_empty());
+        assert_eq!(m.origin, vec![Some(0), None]);
         assert_eq!(contacts.len(), 2);
         assert_eq!(contacts[0].law, Law::Linear(lin));
-        let dropped = merge(&mut contacts, &[ball_ball_key(1, 2)], fresh);
-        assert_eq!(dropped.len(), 1);
+        let m = merge(&mut contacts, &[ball_ball_key(1, 2)], fresh);
+        assert_eq!(m.dropped.len(), 1);
+        assert_eq!(m.origin, vec![Some(1)]);
         assert_eq!((contacts[0].i, contacts[0].j), (1, 2));
     }
 }

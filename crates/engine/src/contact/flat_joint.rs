@@ -67,21 +67,8 @@ pub struct FlatJointProps {
 }
 
 /// `Ok` when `ok` holds for a non-NaN `value`, else the engine's parameter error.
-fn check(
-    name: &'static str,
-    value: f64,
-    ok: bool,
-    expected: &'static str,
-) -> Result<(), EngineError> {
-    if ok && !value.is_nan() {
-        Ok(())
-    } else {
-        Err(EngineError::InvalidParameter {
-            name,
-            value,
-            expected,
-        })
-    }
+fn check(name: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), EngineError> {
+    if ok && !value.is_nan() { Ok(()) } else { Err(EngineError::InvalidParameter { name, value, expected }) }
 }
 
 /// Shortest length and bar length `(r, L)` of the deformability method: `(min(R1,R2), R1+R2)`
@@ -97,32 +84,12 @@ impl FlatJointProps {
     /// Checks every field's range; the error names the field, its value and the valid range.
     pub fn validate(&self) -> Result<(), EngineError> {
         let n = self.elements;
-        check(
-            "elements",
-            n as f64,
-            (1..=MAX_ELEMENTS).contains(&n),
-            "an element count in 1..=8",
-        )?;
+        check("elements", n as f64, (1..=MAX_ELEMENTS).contains(&n), "an element count in 1..=8")?;
         let l = self.radius_multiplier;
-        check(
-            "radius_multiplier",
-            l,
-            l > 0.0 && l.is_finite(),
-            "a multiplier > 0",
-        )?;
-        check(
-            "emod",
-            self.emod,
-            self.emod > 0.0 && self.emod.is_finite(),
-            "a modulus > 0",
-        )?;
+        check("radius_multiplier", l, l > 0.0 && l.is_finite(), "a multiplier > 0")?;
+        check("emod", self.emod, self.emod > 0.0 && self.emod.is_finite(), "a modulus > 0")?;
         let k = self.kratio;
-        check(
-            "kratio",
-            k,
-            k > 0.0 && k.is_finite(),
-            "a stiffness ratio > 0",
-        )?;
+        check("kratio", k, k > 0.0 && k.is_finite(), "a stiffness ratio > 0")?;
         self.validate_strengths()
     }
 
@@ -130,40 +97,15 @@ impl FlatJointProps {
     /// installation).
     fn validate_strengths(&self) -> Result<(), EngineError> {
         let s = self.tensile_strength;
-        check(
-            "tensile_strength",
-            s,
-            s >= 0.0,
-            "a stress >= 0 (may be infinite)",
-        )?;
-        check(
-            "cohesion",
-            self.cohesion,
-            self.cohesion >= 0.0,
-            "a stress >= 0 (may be infinite)",
-        )?;
+        check("tensile_strength", s, s >= 0.0, "a stress >= 0 (may be infinite)")?;
+        check("cohesion", self.cohesion, self.cohesion >= 0.0, "a stress >= 0 (may be infinite)")?;
         let phi = self.friction_angle;
         let half_pi = std::f64::consts::FRAC_PI_2;
-        check(
-            "friction_angle",
-            phi,
-            (0.0..half_pi).contains(&phi),
-            "an angle in [0, pi/2) rad",
-        )?;
+        check("friction_angle", phi, (0.0..half_pi).contains(&phi), "an angle in [0, pi/2) rad")?;
         let mu = self.friction;
-        check(
-            "friction",
-            mu,
-            mu >= 0.0 && mu.is_finite(),
-            "a friction coefficient >= 0",
-        )?;
+        check("friction", mu, mu >= 0.0 && mu.is_finite(), "a friction coefficient >= 0")?;
         if let ShearBreak::Residual { cohesion } = self.shear_break {
-            check(
-                "shear_break.cohesion",
-                cohesion,
-                cohesion >= 0.0,
-                "a stress >= 0 (may be infinite)",
-            )?;
+            check("shear_break.cohesion", cohesion, cohesion >= 0.0, "a stress >= 0 (may be infinite)")?;
         }
         Ok(())
     }
@@ -267,13 +209,8 @@ pub struct Element {
 }
 
 impl Element {
-    const EMPTY: Element = Element {
-        state: ElementState::Unbonded,
-        force: 0.0,
-        moment: 0.0,
-        shear: 0.0,
-        slip: false,
-    };
+    const EMPTY: Element =
+        Element { state: ElementState::Unbonded, force: 0.0, moment: 0.0, shear: 0.0, slip: false };
 }
 
 /// Integrals of a linear stress `σ = k_n (g_m − θ v)` over `v ∈ [−w, w]` around the point
@@ -377,30 +314,14 @@ impl FlatJoint {
         if let Err(e) = props.validate() {
             panic!("FlatJoint::install: {e}");
         }
-        assert!(
-            r1 > 0.0 && r2.is_none_or(|r| r > 0.0),
-            "FlatJoint::install: radii must be > 0"
-        );
-        assert!(
-            thickness > 0.0,
-            "FlatJoint::install: thickness must be > 0, got {thickness}"
-        );
-        assert!(
-            gap0 >= 0.0 && gap0.is_finite(),
-            "FlatJoint::install: gap0 must be >= 0, got {gap0}"
-        );
-        assert!(
-            !bonded || gap0 == 0.0,
-            "FlatJoint::install: a bonded joint needs gap0 = 0, got {gap0}"
-        );
+        assert!(r1 > 0.0 && r2.is_none_or(|r| r > 0.0), "FlatJoint::install: radii must be > 0");
+        assert!(thickness > 0.0, "FlatJoint::install: thickness must be > 0, got {thickness}");
+        assert!(gap0 >= 0.0 && gap0.is_finite(), "FlatJoint::install: gap0 must be >= 0, got {gap0}");
+        assert!(!bonded || gap0 == 0.0, "FlatJoint::install: a bonded joint needs gap0 = 0, got {gap0}");
         let (kn, ks) = props.stiffness(r1, r2);
         let radius = props.radius(r1, r2);
         let n = props.elements;
-        let state = if bonded {
-            ElementState::Bonded
-        } else {
-            ElementState::Unbonded
-        };
+        let state = if bonded { ElementState::Bonded } else { ElementState::Unbonded };
         let mut elements = [Element::EMPTY; MAX_ELEMENTS];
         for e in &mut elements[..n] {
             e.state = state;
@@ -457,12 +378,7 @@ impl FlatJoint {
         let ae = le * self.thickness;
         let ks_ae = self.ks * ae;
         let d_s = ks_ae * d_shear;
-        let (sigma_c, coh, tan_phi, mu) = (
-            self.tensile_strength,
-            self.cohesion,
-            self.tan_phi,
-            self.friction,
-        );
+        let (sigma_c, coh, tan_phi, mu) = (self.tensile_strength, self.cohesion, self.tan_phi, self.friction);
         let residual = match self.shear_break {
             ShearBreak::DropToZero => None,
             ShearBreak::Residual { cohesion } => Some(cohesion * ae),
@@ -493,11 +409,7 @@ impl FlatJoint {
                         shear = match (mode, residual) {
                             (BreakMode::Shear, Some(cr_a)) => {
                                 el.state = ElementState::BrokenShear;
-                                let limit = if f < 0.0 {
-                                    (cr_a - f * tan_phi).max(0.0)
-                                } else {
-                                    0.0
-                                };
+                                let limit = if f < 0.0 { (cr_a - f * tan_phi).max(0.0) } else { 0.0 };
                                 shear.clamp(-limit, limit)
                             }
                             (BreakMode::Shear, None) => {
@@ -540,13 +452,7 @@ impl FlatJoint {
                 }
                 (f, m)
             };
-            *el = Element {
-                state: el.state,
-                force: f,
-                moment: m,
-                shear,
-                slip,
-            };
+            *el = Element { state: el.state, force: f, moment: m, shear, slip };
             fn_sum += f;
             fs_sum += shear;
             m_sum += f * xi + m;
@@ -589,17 +495,12 @@ impl FlatJoint {
 
     /// Number of bonded elements.
     pub fn bonded_elements(&self) -> usize {
-        self.elements()
-            .iter()
-            .filter(|e| e.state.is_bonded())
-            .count()
+        self.elements().iter().filter(|e| e.state.is_bonded()).count()
     }
 
     /// True while the joint carries load: some element bonded or in compression.
     pub fn is_active(&self) -> bool {
-        self.elements()
-            .iter()
-            .any(|e| e.state.is_bonded() || e.force < 0.0)
+        self.elements().iter().any(|e| e.state.is_bonded() || e.force < 0.0)
     }
 
     /// Elastic energy stored in element `e` (J): `t∫½k_n g² dξ` over its loaded part plus
@@ -728,10 +629,7 @@ mod tests {
 
     fn two_grains(bonded: bool) -> (FlatJointProps, FlatJoint) {
         let p = props(4, 0.8, KN, KS, 2.0 * R_BALL);
-        (
-            p,
-            FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, bonded),
-        )
+        (p, FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, bonded))
     }
 
     fn rel(a: f64, b: f64) -> f64 {
@@ -796,15 +694,8 @@ mod tests {
             assert_eq!(b.length, fj.element_length());
         }
         assert!(rel(breaks.iter().map(|b| b.energy).sum(), stored) < 1e-12);
-        assert!(
-            fj.elements()
-                .iter()
-                .all(|e| e.state == ElementState::BrokenTension)
-        );
-        assert_eq!(
-            (fj.fn_tension(), fj.moment(), fj.strain_energy()),
-            (0.0, 0.0, 0.0)
-        );
+        assert!(fj.elements().iter().all(|e| e.state == ElementState::BrokenTension));
+        assert_eq!((fj.fn_tension(), fj.moment(), fj.strain_energy()), (0.0, 0.0, 0.0));
         assert!(!fj.is_bonded());
         assert!(!fj.is_active());
     }
@@ -841,11 +732,7 @@ mod tests {
 
     #[test]
     fn unbonded_slit_joint_resists_rotation_with_integrated_element_moments() {
-        let p = FlatJointProps {
-            tensile_strength: 0.0,
-            cohesion: 0.0,
-            ..props(4, 0.8, KN, KS, 12.5e-3)
-        };
+        let p = FlatJointProps { tensile_strength: 0.0, cohesion: 0.0, ..props(4, 0.8, KN, KS, 12.5e-3) };
         let mut fj = FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, false);
         let mut breaks = Vec::new();
         fj.update(0.0, 0.0, 0.2, &mut breaks);
@@ -856,23 +743,14 @@ mod tests {
         assert!(rel(fj.fn_tension(), -KN * 0.2 * r * r / 2.0) < 1e-12);
         assert!(rel(fj.fn_tension(), -5.8e6) < 1e-12);
         // A centroid-lumped variant (no own element moments) would give only 1.8125e4 N·m.
-        let lumped: f64 = fj
-            .elements()
-            .iter()
-            .enumerate()
-            .map(|(e, el)| el.force * fj.element_offset(e))
-            .sum();
+        let lumped: f64 =
+            fj.elements().iter().enumerate().map(|(e, el)| el.force * fj.element_offset(e)).sum();
         assert!(rel(lumped, -1.8125e4) < 1e-12);
         assert!((fj.moment() - lumped).abs() > 1e3);
         // Same check on the bonded joint: lumping gives k_n I θ (1 − 1/N²).
         let (_, mut b) = two_grains(true);
         b.update(0.0, 0.0, 0.2, &mut breaks);
-        let lumped: f64 = b
-            .elements()
-            .iter()
-            .enumerate()
-            .map(|(e, el)| el.force * b.element_offset(e))
-            .sum();
+        let lumped: f64 = b.elements().iter().enumerate().map(|(e, el)| el.force * b.element_offset(e)).sum();
         let ki = b.timestep_stiffness().2;
         assert!(rel(lumped, -ki * 0.2 * (1.0 - 1.0 / 16.0)) < 1e-12);
         assert!(rel(b.moment(), -ki * 0.2) < 1e-12);
@@ -881,11 +759,7 @@ mod tests {
     #[test]
     fn partly_closed_element_integrates_its_closed_part_only() {
         // N = 1, gap g_s > 0 and rotation θ: closed for ξ > ξ* = g_s/θ.
-        let p = FlatJointProps {
-            tensile_strength: 0.0,
-            cohesion: 0.0,
-            ..props(1, 1.0, 1e9, 1e9, 2.0)
-        };
+        let p = FlatJointProps { tensile_strength: 0.0, cohesion: 0.0, ..props(1, 1.0, 1e9, 1e9, 2.0) };
         let mut fj = FlatJoint::install(&p, 1.0, Some(1.0), 1.0, 0.0, false);
         fj.update(0.25, 0.0, 1.0, &mut Vec::new());
         // g(ξ) = 0.25 − ξ on [0.25, 1]: F = −k_n·0.75²/2, moment about ξ=0: ∫(0.25−ξ)ξ.
@@ -991,102 +865,28 @@ mod tests {
             Err(EngineError::InvalidParameter { name, .. }) => name,
             other => panic!("expected an error, got {other:?}"),
         };
-        assert_eq!(
-            name(FlatJointProps {
-                elements: 0,
-                ..good
-            }),
-            "elements"
-        );
-        assert_eq!(
-            name(FlatJointProps {
-                elements: 9,
-                ..good
-            }),
-            "elements"
-        );
-        assert_eq!(
-            name(FlatJointProps {
-                radius_multiplier: 0.0,
-                ..good
-            }),
-            "radius_multiplier"
-        );
+        assert_eq!(name(FlatJointProps { elements: 0, ..good }), "elements");
+        assert_eq!(name(FlatJointProps { elements: 9, ..good }), "elements");
+        assert_eq!(name(FlatJointProps { radius_multiplier: 0.0, ..good }), "radius_multiplier");
         assert_eq!(name(FlatJointProps { emod: -1.0, ..good }), "emod");
-        assert_eq!(
-            name(FlatJointProps {
-                kratio: 0.0,
-                ..good
-            }),
-            "kratio"
-        );
-        assert_eq!(
-            name(FlatJointProps {
-                tensile_strength: -1.0,
-                ..good
-            }),
-            "tensile_strength"
-        );
-        assert_eq!(
-            name(FlatJointProps {
-                cohesion: f64::NAN,
-                ..good
-            }),
-            "cohesion"
-        );
-        assert_eq!(
-            name(FlatJointProps {
-                friction_angle: 1.6,
-                ..good
-            }),
-            "friction_angle"
-        );
-        assert_eq!(
-            name(FlatJointProps {
-                friction_angle: -0.1,
-                ..good
-            }),
-            "friction_angle"
-        );
-        assert_eq!(
-            name(FlatJointProps {
-                friction: -0.1,
-                ..good
-            }),
-            "friction"
-        );
-        let bad = FlatJointProps {
-            shear_break: ShearBreak::Residual { cohesion: -1.0 },
-            ..good
-        };
+        assert_eq!(name(FlatJointProps { kratio: 0.0, ..good }), "kratio");
+        assert_eq!(name(FlatJointProps { tensile_strength: -1.0, ..good }), "tensile_strength");
+        assert_eq!(name(FlatJointProps { cohesion: f64::NAN, ..good }), "cohesion");
+        assert_eq!(name(FlatJointProps { friction_angle: 1.6, ..good }), "friction_angle");
+        assert_eq!(name(FlatJointProps { friction_angle: -0.1, ..good }), "friction_angle");
+        assert_eq!(name(FlatJointProps { friction: -0.1, ..good }), "friction");
+        let bad = FlatJointProps { shear_break: ShearBreak::Residual { cohesion: -1.0 }, ..good };
         assert_eq!(name(bad), "shear_break.cohesion");
-        let inf = FlatJointProps {
-            tensile_strength: f64::INFINITY,
-            cohesion: f64::INFINITY,
-            ..good
-        };
+        let inf = FlatJointProps { tensile_strength: f64::INFINITY, cohesion: f64::INFINITY, ..good };
         assert!(inf.validate().is_ok());
-        let msg = FlatJointProps {
-            elements: 0,
-            ..good
-        }
-        .validate()
-        .unwrap_err()
-        .to_string();
+        let msg = FlatJointProps { elements: 0, ..good }.validate().unwrap_err().to_string();
         assert!(msg.contains("elements") && msg.contains("1..=8"), "{msg}");
     }
 
     #[test]
     #[should_panic(expected = "gap0 = 0")]
     fn bonded_install_across_a_gap_panics() {
-        FlatJoint::install(
-            &props(2, 1.0, 1e9, 1e9, 2.0),
-            1.0,
-            Some(1.0),
-            1.0,
-            1e-4,
-            true,
-        );
+        FlatJoint::install(&props(2, 1.0, 1e9, 1e9, 2.0), 1.0, Some(1.0), 1.0, 1e-4, true);
     }
 
     proptest! {

@@ -5,8 +5,8 @@
 //! order never depends on threads or hashing.
 
 pub mod detect;
-pub mod linear;
 pub mod flat_joint;
+pub mod linear;
 pub mod parallel_bond;
 
 pub use linear::{Linear, LinearProps};
@@ -86,6 +86,13 @@ pub struct Contact {
     pub j: u32,
     /// The law and its persistent state.
     pub law: Law,
+}
+
+/// What a contact applies to its two pieces in the last step. Kept apart from [`Contact`]
+/// in an array of its own, so that summing loads per disc streams through 32 bytes a
+/// contact instead of the whole contact state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Load {
     /// Force on piece 2 in the global frame (piece 1 gets the opposite) (N).
     pub force: DVec2,
     /// Moment on piece 1 about its centre, couples included (N·m).
@@ -102,7 +109,7 @@ impl Contact {
         } else {
             ((key >> 32) as u32, (key & 0xffff_ffff) as u32)
         };
-        Contact { key, i, j, law, force: DVec2::ZERO, moment1: 0.0, moment2: 0.0 }
+        Contact { key, i, j, law }
     }
 
     /// True for a disc–wall contact (then `j` is a wall index).
@@ -130,6 +137,7 @@ impl Frame {
 
     /// Frame between piece 1 at `c1` of radius `r1` and a surface point `c2` carrying radius
     /// `r2` (0 for a wall's closest point).
+    #[inline(always)]
     fn between(c1: DVec2, r1: f64, c2: DVec2, r2: f64) -> Frame {
         let d = c2 - c1;
         let dist = d.length();
@@ -140,12 +148,14 @@ impl Frame {
     }
 }
 
+#[inline]
 /// Frame of a disc at `centre` of radius `radius` against `wall`.
 pub fn wall_frame(centre: DVec2, radius: f64, wall: &Wall) -> Frame {
     Frame::between(centre, radius, wall.closest_point(centre), 0.0)
 }
 
 /// Frame of contact `c` for the given discs and walls.
+#[inline(always)]
 pub fn frame(c: &Contact, p: &Particles, walls: &[Wall]) -> Frame {
     let i = c.i as usize;
     if c.is_wall() {
@@ -166,21 +176,30 @@ pub(crate) struct ForceContext {
 
 /// Evaluates the force and moments of one contact for the current state, updating its law.
 #[inline]
-pub(crate) fn evaluate(c: &mut Contact, p: &Particles, walls: &[Wall], ctx: ForceContext) {
+pub(crate) fn evaluate(c: &mut Contact, load: &mut Load, p: &Particles, walls: &[Wall], ctx: ForceContext) {
     let i = c.i as usize;
     let f = frame(c, p, walls);
+    // An open linear contact carries nothing and needs no kinematics: most listed pairs
+    // that are not touching take this exit.
+    if let Law::Linear(l) = &mut c.law
+        && f.gap >= l.ref_gap
+    {
+        l.update(f.gap, 0.0);
+        *load = Load::default();
+        return;
+    }
     let t = f.tangent();
     let x1 = p.pos[i];
     let v1 = p.vel[i] + p.spin[i] * (f.point - x1).perp();
-    let (v2, x2, m_eff) = if c.is_wall() {
-        (walls[c.j as usize].velocity, f.point, p.mass[i])
+    let (v2, x2) = if c.is_wall() {
+        (walls[c.j as usize].velocity, f.point)
     } else {
         let j = c.j as usize;
         let x2 = p.pos[j];
-        let m = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-        (p.vel[j] + p.spin[j] * (f.point - x2).perp(), x2, m)
+        (p.vel[j] + p.spin[j] * (f.point - x2).perp(), x2)
     };
     let vrel = v2 - v1;
+    let is_wall = c.is_wall();
     let vn = vrel.dot(f.normal);
     let vs = vrel.dot(t);
     let (force, couple) = match &mut c.law {
@@ -189,6 +208,12 @@ pub(crate) fn evaluate(c: &mut Contact, p: &Particles, walls: &[Wall], ctx: Forc
             let mut fn_ = l.fn_;
             let mut fs = l.fs;
             if ctx.viscous > 0.0 && l.fn_ > 0.0 {
+                let m_eff = if is_wall {
+                    p.mass[i]
+                } else {
+                    let j = c.j as usize;
+                    p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])
+                };
                 fn_ -= 2.0 * ctx.viscous * (m_eff * l.kn).sqrt() * vn;
                 if !l.slipping {
                     fs -= 2.0 * ctx.viscous * (m_eff * l.ks).sqrt() * vs;
@@ -197,7 +222,9 @@ pub(crate) fn evaluate(c: &mut Contact, p: &Particles, walls: &[Wall], ctx: Forc
             (fn_ * f.normal + fs * t, 0.0)
         }
     };
-    c.force = force;
-    c.moment1 = (f.point - x1).perp_dot(-force) - couple;
-    c.moment2 = (f.point - x2).perp_dot(force) + couple;
+    *load = Load {
+        force,
+        moment1: (f.point - x1).perp_dot(-force) - couple,
+        moment2: (f.point - x2).perp_dot(force) + couple,
+    };
 }

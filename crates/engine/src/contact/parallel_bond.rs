@@ -32,79 +32,31 @@ pub struct ParallelBondProps {
 }
 
 /// `Ok` when `ok` holds for a non-NaN `value`, else the engine's parameter error.
-fn check(
-    name: &'static str,
-    value: f64,
-    ok: bool,
-    expected: &'static str,
-) -> Result<(), EngineError> {
-    if ok && !value.is_nan() {
-        Ok(())
-    } else {
-        Err(EngineError::InvalidParameter {
-            name,
-            value,
-            expected,
-        })
-    }
+fn check(name: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), EngineError> {
+    if ok && !value.is_nan() { Ok(()) } else { Err(EngineError::InvalidParameter { name, value, expected }) }
 }
 
 impl ParallelBondProps {
     /// Checks every field's range; the error names the field, its value and the valid range.
     pub fn validate(&self) -> Result<(), EngineError> {
         let l = self.radius_multiplier;
-        check(
-            "radius_multiplier",
-            l,
-            l > 0.0 && l.is_finite(),
-            "a multiplier > 0",
-        )?;
-        check(
-            "emod",
-            self.emod,
-            self.emod > 0.0 && self.emod.is_finite(),
-            "a modulus > 0",
-        )?;
+        check("radius_multiplier", l, l > 0.0 && l.is_finite(), "a multiplier > 0")?;
+        check("emod", self.emod, self.emod > 0.0 && self.emod.is_finite(), "a modulus > 0")?;
         let k = self.kratio;
-        check(
-            "kratio",
-            k,
-            k > 0.0 && k.is_finite(),
-            "a stiffness ratio > 0",
-        )?;
+        check("kratio", k, k > 0.0 && k.is_finite(), "a stiffness ratio > 0")?;
         self.validate_strengths()
     }
 
     /// Checks the strength fields only (the ones that may change after installation).
     fn validate_strengths(&self) -> Result<(), EngineError> {
         let s = self.tensile_strength;
-        check(
-            "tensile_strength",
-            s,
-            s >= 0.0,
-            "a stress >= 0 (may be infinite)",
-        )?;
-        check(
-            "cohesion",
-            self.cohesion,
-            self.cohesion >= 0.0,
-            "a stress >= 0 (may be infinite)",
-        )?;
+        check("tensile_strength", s, s >= 0.0, "a stress >= 0 (may be infinite)")?;
+        check("cohesion", self.cohesion, self.cohesion >= 0.0, "a stress >= 0 (may be infinite)")?;
         let phi = self.friction_angle;
         let half_pi = std::f64::consts::FRAC_PI_2;
-        check(
-            "friction_angle",
-            phi,
-            (0.0..half_pi).contains(&phi),
-            "an angle in [0, pi/2) rad",
-        )?;
+        check("friction_angle", phi, (0.0..half_pi).contains(&phi), "an angle in [0, pi/2) rad")?;
         let b = self.moment_factor;
-        check(
-            "moment_factor",
-            b,
-            (0.0..=1.0).contains(&b),
-            "a factor in [0, 1]",
-        )
+        check("moment_factor", b, (0.0..=1.0).contains(&b), "a factor in [0, 1]")
     }
 }
 
@@ -157,23 +109,12 @@ impl ParallelBond {
     ///
     /// If `props` is invalid (see [`ParallelBondProps::validate`]) or a radius or the
     /// thickness is not positive. Validate the properties once beforehand for a clean error.
-    pub fn install(
-        props: &ParallelBondProps,
-        r1: f64,
-        r2: Option<f64>,
-        thickness: f64,
-    ) -> ParallelBond {
+    pub fn install(props: &ParallelBondProps, r1: f64, r2: Option<f64>, thickness: f64) -> ParallelBond {
         if let Err(e) = props.validate() {
             panic!("ParallelBond::install: {e}");
         }
-        assert!(
-            r1 > 0.0 && r2.is_none_or(|r| r > 0.0),
-            "ParallelBond::install: radii must be > 0"
-        );
-        assert!(
-            thickness > 0.0,
-            "ParallelBond::install: thickness must be > 0, got {thickness}"
-        );
+        assert!(r1 > 0.0 && r2.is_none_or(|r| r > 0.0), "ParallelBond::install: radii must be > 0");
+        assert!(thickness > 0.0, "ParallelBond::install: thickness must be > 0, got {thickness}");
         let (r, l) = bar_geometry(r1, r2);
         let radius = props.radius_multiplier * r;
         let area = 2.0 * radius * thickness;
@@ -235,13 +176,7 @@ impl ParallelBond {
         self.fn_tension = 0.0;
         self.fs = 0.0;
         self.moment = 0.0;
-        Some(BondBreak {
-            mode,
-            sigma,
-            tau,
-            size: 2.0 * self.radius,
-            energy,
-        })
+        Some(BondBreak { mode, sigma, tau, size: 2.0 * self.radius, energy })
     }
 
     /// Normal force F̄_n, tension positive (N).
@@ -268,11 +203,7 @@ impl ParallelBond {
     /// while bonded, zeros once broken (brief §1.3).
     pub fn timestep_stiffness(&self) -> (f64, f64, f64) {
         if self.bonded {
-            (
-                self.kn * self.area,
-                self.ks * self.area,
-                self.kn * self.inertia,
-            )
+            (self.kn * self.area, self.ks * self.area, self.kn * self.inertia)
         } else {
             (0.0, 0.0, 0.0)
         }
@@ -331,10 +262,7 @@ mod tests {
 
     #[test]
     fn geometry_and_stiffness() {
-        let p = ParallelBondProps {
-            radius_multiplier: 0.8,
-            ..props()
-        };
+        let p = ParallelBondProps { radius_multiplier: 0.8, ..props() };
         let b = ParallelBond::install(&p, 2e-3, Some(3e-3), 0.5);
         let r = 0.8 * 2e-3;
         assert!(rel(b.radius(), r) < 1e-15);
@@ -346,10 +274,7 @@ mod tests {
         assert!(rel(ka, b.stiffness().0 * b.area()) < 1e-15);
         assert!(rel(ksa, b.stiffness().1 * b.area()) < 1e-15);
         assert!(rel(ki, b.stiffness().0 * b.inertia()) < 1e-15);
-        assert_eq!(
-            (b.fn_tension(), b.fs(), b.moment(), b.strain_energy()),
-            (0.0, 0.0, 0.0, 0.0)
-        );
+        assert_eq!((b.fn_tension(), b.fs(), b.moment(), b.strain_energy()), (0.0, 0.0, 0.0, 0.0));
         let w = ParallelBond::install(&p, 2e-3, None, 1.0);
         assert!(rel(w.radius(), r) < 1e-15);
         assert!(rel(w.stiffness().0, 1e10 / 2e-3) < 1e-15);
@@ -357,11 +282,7 @@ mod tests {
 
     #[test]
     fn increments_follow_the_sign_conventions() {
-        let p = ParallelBondProps {
-            tensile_strength: 1e30,
-            cohesion: 1e30,
-            ..props()
-        };
+        let p = ParallelBondProps { tensile_strength: 1e30, cohesion: 1e30, ..props() };
         let mut b = ParallelBond::install(&p, 1e-3, Some(1e-3), 1.0);
         let (kn, ks) = b.stiffness();
         assert!(b.update(1e-7, 2e-7, 3e-4).is_none());
@@ -404,19 +325,10 @@ mod tests {
             assert!(rel(b.moment().abs(), m_c) < 1e-8);
             let br = b.update(0.0, 0.0, sign * theta_c * 2e-9).expect("breaks");
             assert_eq!(br.mode, BreakMode::Tension);
-            assert!(
-                rel(
-                    br.energy,
-                    m_c * m_c / (2.0 * b0.stiffness().0 * b0.inertia())
-                ) < 1e-7
-            );
+            assert!(rel(br.energy, m_c * m_c / (2.0 * b0.stiffness().0 * b0.inertia())) < 1e-7);
         }
         // β̄ = 0: bending alone never breaks it.
-        let p0 = ParallelBondProps {
-            moment_factor: 0.0,
-            cohesion: 0.0,
-            ..p
-        };
+        let p0 = ParallelBondProps { moment_factor: 0.0, cohesion: 0.0, ..p };
         let mut b = ParallelBond::install(&p0, 1e-3, Some(1e-3), 1.0);
         assert!(b.update(0.0, 0.0, 1e3 * theta_c).is_none());
         assert!(b.update(0.0, 0.0, -1e4 * theta_c).is_none());
@@ -431,49 +343,13 @@ mod tests {
             Err(EngineError::InvalidParameter { name, .. }) => name,
             other => panic!("expected an error, got {other:?}"),
         };
-        assert_eq!(
-            name(ParallelBondProps {
-                radius_multiplier: -1.0,
-                ..good
-            }),
-            "radius_multiplier"
-        );
+        assert_eq!(name(ParallelBondProps { radius_multiplier: -1.0, ..good }), "radius_multiplier");
         assert_eq!(name(ParallelBondProps { emod: 0.0, ..good }), "emod");
-        assert_eq!(
-            name(ParallelBondProps {
-                kratio: f64::NAN,
-                ..good
-            }),
-            "kratio"
-        );
-        assert_eq!(
-            name(ParallelBondProps {
-                tensile_strength: -1.0,
-                ..good
-            }),
-            "tensile_strength"
-        );
-        assert_eq!(
-            name(ParallelBondProps {
-                cohesion: -1.0,
-                ..good
-            }),
-            "cohesion"
-        );
-        assert_eq!(
-            name(ParallelBondProps {
-                friction_angle: 2.0,
-                ..good
-            }),
-            "friction_angle"
-        );
-        assert_eq!(
-            name(ParallelBondProps {
-                moment_factor: 1.5,
-                ..good
-            }),
-            "moment_factor"
-        );
+        assert_eq!(name(ParallelBondProps { kratio: f64::NAN, ..good }), "kratio");
+        assert_eq!(name(ParallelBondProps { tensile_strength: -1.0, ..good }), "tensile_strength");
+        assert_eq!(name(ParallelBondProps { cohesion: -1.0, ..good }), "cohesion");
+        assert_eq!(name(ParallelBondProps { friction_angle: 2.0, ..good }), "friction_angle");
+        assert_eq!(name(ParallelBondProps { moment_factor: 1.5, ..good }), "moment_factor");
     }
 
     proptest! {
