@@ -100,3 +100,20 @@ impl StepParams {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_are_named() {
+        assert!(StepParams::default().validate().is_ok());
+        let bad = StepParams { local_damping: 1.2, ..StepParams::default() };
+        let err = bad.validate().unwrap_err().to_string();
+        assert!(err.contains("local_damping") && err.contains("1.2") && err.contains("[0, 1)"), "{err}");
+        let bad = StepParams { timestep: Timestep::Fixed(-1.0), ..StepParams::default() };
+        assert!(bad.validate().unwrap_err().to_string().contains("timestep"));
+        let bad = StepParams { thickness: f64::NAN, ..StepParams::default() };
+        assert!(bad.validate().is_err());
+    }
+}

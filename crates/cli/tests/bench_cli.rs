@@ -1,0 +1,36 @@
+//! `rockdem bench` from the outside: JSON output with the figure, clear errors for bad flags.
+
+use std::process::Command;
+
+fn rockdem(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_rockdem")).args(args).output().expect("rockdem runs")
+}
+
+#[test]
+fn bench_json_reports_particle_steps_per_second() {
+    let out = rockdem(&["bench", "--particles", "600", "--steps", "200", "--threads", "2", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["particles"], 600);
+    assert_eq!(v["steps"], 200);
+    assert_eq!(v["threads"], 2);
+    assert!(v["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+    assert!(v["contacts"].as_u64().unwrap() > 600);
+}
+
+#[test]
+fn bad_flags_give_a_clear_error_not_a_panic() {
+    for (args, needle) in [
+        (&["bench", "--threads", "0"][..], "--threads 0"),
+        (&["bench", "--particles", "1"][..], "--particles 1"),
+        (&["bench", "--steps", "0"][..], "--steps 0"),
+        (&["bench", "--particles", "lots"][..], "invalid value 'lots'"),
+    ] {
+        let out = rockdem(args);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
