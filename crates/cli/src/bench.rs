@@ -12,6 +12,20 @@ use std::time::Instant;
 pub enum BenchLaw {
     /// Linear springs with Coulomb friction.
     Linear,
+    /// Flat joints (N = 2, 98 % bonded, the rest slit) on all touching pairs.
+    FlatJoint,
+    /// Parallel bonds beside the linear law on all touching pairs.
+    ParallelBond,
+}
+
+impl From<BenchLaw> for bench::BenchLaw {
+    fn from(law: BenchLaw) -> Self {
+        match law {
+            BenchLaw::Linear => bench::BenchLaw::Linear,
+            BenchLaw::FlatJoint => bench::BenchLaw::FlatJoint,
+            BenchLaw::ParallelBond => bench::BenchLaw::ParallelBond,
+        }
+    }
 }
 
 /// Options of `rockdem bench`.
@@ -43,6 +57,8 @@ struct BenchResult {
     particles: usize,
     contacts: usize,
     active_contacts: usize,
+    bonded_contacts: usize,
+    bond_breaks: usize,
     steps: u64,
     threads: usize,
     rebuilds: u64,
@@ -68,19 +84,22 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("starting the thread pool")?;
     let result = pool.install(|| -> anyhow::Result<BenchResult> {
         let t0 = Instant::now();
-        let mut world = bench::build(BenchScene { particles: args.particles, seed: args.seed })
-            .context("packing the benchmark scene")?;
+        let scene = BenchScene { particles: args.particles, seed: args.seed, law: args.law.into() };
+        let mut world = bench::build(scene).context("packing the benchmark scene")?;
         world.refresh()?;
         let packing_s = t0.elapsed().as_secs_f64();
         let rebuilds0 = world.rebuilds();
         let t1 = Instant::now();
         world.run(args.steps).context("stepping the benchmark scene")?;
         let stepping_s = t1.elapsed().as_secs_f64();
+        let bond_breaks = world.take_events().len();
         Ok(BenchResult {
             law: args.law,
             particles: world.particles.len(),
             contacts: world.contacts().len(),
             active_contacts: world.contacts().iter().filter(|c| c.law.is_active()).count(),
+            bonded_contacts: world.contacts().iter().filter(|c| c.law.is_bonded()).count(),
+            bond_breaks,
             steps: args.steps,
             threads,
             rebuilds: world.rebuilds() - rebuilds0,
@@ -94,11 +113,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&result)?);
     } else {
         println!(
-            "{:.3e} particle-steps/s  ({} discs, {} contacts ({} loaded), {} steps in {:.2} s, {} thread(s), {} rebuilds, law {:?})",
+            "{:.3e} particle-steps/s  ({} discs, {} contacts ({} loaded, {} bonded, {} breaks), {} steps in {:.2} s, {} thread(s), {} rebuilds, law {:?})",
             result.particle_steps_per_second,
             result.particles,
             result.contacts,
             result.active_contacts,
+            result.bonded_contacts,
+            result.bond_breaks,
             result.steps,
             result.stepping_s,
             result.threads,

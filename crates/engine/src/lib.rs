@@ -10,6 +10,7 @@
 
 pub mod contact;
 pub mod error;
+pub mod events;
 mod integrate;
 pub mod measure;
 pub mod params;
@@ -22,8 +23,11 @@ pub mod world;
 /// work (measured: a 400-disc model stepped 4× slower on 2 threads without it).
 const MIN_PAR_LEN: usize = 512;
 
-pub use contact::{Contact, Law, Linear, LinearProps};
+pub use contact::{
+    Bonded, Contact, FlatJoint, FlatJointProps, Law, Linear, LinearProps, ParallelBond, ParallelBondProps,
+};
 pub use error::EngineError;
+pub use events::{BondBreakEvent, BondKind};
 pub use params::{StepParams, Timestep};
 pub use particles::{Fixity, Particles};
 pub use walls::Wall;

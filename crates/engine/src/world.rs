@@ -4,6 +4,7 @@
 use crate::contact::detect::{self, Adjacency};
 use crate::contact::{self, Contact, ForceContext, Law, Linear, LinearProps, Load};
 use crate::error::EngineError;
+use crate::events::BondBreakEvent;
 use crate::integrate::{self, MotionContext};
 use crate::params::{StepParams, Timestep};
 use crate::particles::Particles;
@@ -40,6 +41,8 @@ pub struct World {
     rebuilds: u64,
     /// Frictional work of contacts that no longer exist (J).
     retired_slip_work: f64,
+    /// Bond breaks since the last [`World::take_events`].
+    events: Vec<BondBreakEvent>,
 }
 
 impl World {
@@ -62,6 +65,7 @@ impl World {
             stale: true,
             rebuilds: 0,
             retired_slip_work: 0.0,
+            events: Vec::new(),
         }
     }
 
@@ -87,6 +91,19 @@ impl World {
     /// The contacts, sorted by key.
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
+    }
+
+    /// Replaces the law of contact `k` (for example to install a bond) and schedules a new
+    /// time step.
+    pub fn set_law(&mut self, k: usize, law: Law) {
+        self.contacts[k].law = law;
+        self.stale = true;
+    }
+
+    /// Bond breaks recorded since the last call, in step order and, within a step, in
+    /// contact-key then element order.
+    pub fn take_events(&mut self) -> Vec<BondBreakEvent> {
+        std::mem::take(&mut self.events)
     }
 
     /// The loads of the last step, aligned with [`World::contacts`].
@@ -183,13 +200,29 @@ impl World {
     pub fn cycle(&mut self) -> Result<(), EngineError> {
         self.refresh()?;
         let dt = self.dt;
-        let ctx = ForceContext { dt, viscous: self.params.viscous_damping };
+        let ctx = ForceContext {
+            dt,
+            viscous: self.params.viscous_damping,
+            step: self.step + 1,
+            time: self.time + dt,
+        };
         let (p, walls) = (&self.particles, &self.walls);
-        self.contacts
+        // Folds keep contact order within a task and reduce concatenates tasks in order, so
+        // the events come out in contact order whatever the thread count.
+        let mut events = self
+            .contacts
             .par_iter_mut()
             .zip(self.loads.par_iter_mut())
             .with_min_len(crate::MIN_PAR_LEN)
-            .for_each(|(c, l)| contact::evaluate(c, l, p, walls, ctx));
+            .fold(Vec::new, |mut ev, (c, l)| {
+                contact::evaluate(c, l, p, walls, ctx, &mut ev);
+                ev
+            })
+            .reduce(Vec::new, |mut a, mut b| {
+                a.append(&mut b);
+                a
+            });
+        self.events.append(&mut events);
         for w in self.walls.iter_mut() {
             w.force = DVec2::ZERO;
             w.moment = 0.0;

@@ -2,4 +2,5 @@
 //! the benchmark scene.
 
 pub mod bench;
+pub mod bonding;
 pub mod packing;

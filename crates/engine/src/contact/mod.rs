@@ -9,8 +9,11 @@ pub mod flat_joint;
 pub mod linear;
 pub mod parallel_bond;
 
+pub use flat_joint::{FlatJoint, FlatJointProps};
 pub use linear::{Linear, LinearProps};
+pub use parallel_bond::{ParallelBond, ParallelBondProps};
 
+use crate::events::{BondBreakEvent, BondKind};
 use crate::particles::Particles;
 use crate::walls::Wall;
 use glam::DVec2;
@@ -29,27 +32,49 @@ pub fn ball_wall_key(ball: u32, wall: u32) -> u64 {
     WALL_BIT | ((wall as u64) << 32) | ball as u64
 }
 
-/// The contact law acting at a contact, with its state. Dispatched by `match`, so each
-/// contact carries its own law without boxing the common case.
+/// A linear contact with a parallel bond acting beside it (Potyondy & Cundall 2004).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bonded {
+    /// The frictional, no-tension part.
+    pub linear: Linear,
+    /// The cement, carrying force and moment until it breaks.
+    pub bond: ParallelBond,
+}
+
+/// The contact law acting at a contact, with its state. Dispatched by `match`. The bonded
+/// laws are boxed so that the common linear contact stays small in the contact array.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Law {
     /// Linear springs, no tension, Coulomb slip.
     Linear(Linear),
+    /// A flat joint (Potyondy 2012).
+    FlatJoint(Box<FlatJoint>),
+    /// A linear contact plus a parallel bond.
+    ParallelBond(Box<Bonded>),
 }
 
 impl Law {
     /// Effective normal, shear (N/m) and rotational (N·m/rad) stiffness for the critical
-    /// time step.
+    /// time step: bonded laws count their fully bonded values whatever the damage.
     pub fn timestep_stiffness(&self) -> (f64, f64, f64) {
         match self {
             Law::Linear(l) => (l.kn, l.ks, 0.0),
+            Law::FlatJoint(f) => f.timestep_stiffness(),
+            Law::ParallelBond(b) => {
+                let (kn, ks, kr) = b.bond.timestep_stiffness();
+                (b.linear.kn + kn, b.linear.ks + ks, kr)
+            }
         }
     }
 
-    /// Whether the contact must be kept when the two pieces drift out of the search range.
+    /// Whether the contact must be kept when the two pieces drift out of the search range:
+    /// a flat joint until its faces have slid past each other with nothing bonded (brief
+    /// §1.4.8), a parallel bond while it is intact.
     pub fn is_persistent(&self) -> bool {
         match self {
             Law::Linear(_) => false,
+            Law::FlatJoint(f) => !f.slid_past(),
+            Law::ParallelBond(b) => b.bond.is_bonded(),
         }
     }
 
@@ -57,6 +82,8 @@ impl Law {
     pub fn strain_energy(&self) -> f64 {
         match self {
             Law::Linear(l) => l.strain_energy(),
+            Law::FlatJoint(f) => f.strain_energy(),
+            Law::ParallelBond(b) => b.linear.strain_energy() + b.bond.strain_energy(),
         }
     }
 
@@ -64,13 +91,26 @@ impl Law {
     pub fn slip_work(&self) -> f64 {
         match self {
             Law::Linear(l) => l.slip_work,
+            Law::FlatJoint(f) => f.slip_work(),
+            Law::ParallelBond(b) => b.linear.slip_work,
         }
     }
 
-    /// Whether the contact carries load now.
+    /// Whether the contact carries load now (or is bonded).
     pub fn is_active(&self) -> bool {
         match self {
             Law::Linear(l) => l.is_active(),
+            Law::FlatJoint(f) => f.is_active(),
+            Law::ParallelBond(b) => b.bond.is_bonded() || b.linear.is_active(),
+        }
+    }
+
+    /// Whether any bond or bonded element is intact.
+    pub fn is_bonded(&self) -> bool {
+        match self {
+            Law::Linear(_) => false,
+            Law::FlatJoint(f) => f.is_bonded(),
+            Law::ParallelBond(b) => b.bond.is_bonded(),
         }
     }
 }
@@ -172,11 +212,36 @@ pub(crate) struct ForceContext {
     pub dt: f64,
     /// Critical damping ratio of the optional contact dashpots (0: none).
     pub viscous: f64,
+    /// Step number and end time stamped on bond-break events.
+    pub step: u64,
+    pub time: f64,
 }
 
-/// Evaluates the force and moments of one contact for the current state, updating its law.
+/// Linear force with the optional dashpots: `(F_n, F_s)` on piece 2, compression positive.
 #[inline]
-pub(crate) fn evaluate(c: &mut Contact, load: &mut Load, p: &Particles, walls: &[Wall], ctx: ForceContext) {
+fn linear_force(l: &Linear, vn: f64, vs: f64, m_eff: impl Fn() -> f64, viscous: f64) -> (f64, f64) {
+    let (mut fn_, mut fs) = (l.fn_, l.fs);
+    if viscous > 0.0 && l.fn_ > 0.0 {
+        let m = m_eff();
+        fn_ -= 2.0 * viscous * (m * l.kn).sqrt() * vn;
+        if !l.slipping {
+            fs -= 2.0 * viscous * (m * l.ks).sqrt() * vs;
+        }
+    }
+    (fn_, fs)
+}
+
+/// Evaluates the force and moments of one contact for the current state, updating its law;
+/// bonds that break are appended to `events`.
+#[inline]
+pub(crate) fn evaluate(
+    c: &mut Contact,
+    load: &mut Load,
+    p: &Particles,
+    walls: &[Wall],
+    ctx: ForceContext,
+    events: &mut Vec<BondBreakEvent>,
+) {
     let i = c.i as usize;
     let f = frame(c, p, walls);
     // An open linear contact carries nothing and needs no kinematics: most listed pairs
@@ -191,35 +256,84 @@ pub(crate) fn evaluate(c: &mut Contact, load: &mut Load, p: &Particles, walls: &
     let t = f.tangent();
     let x1 = p.pos[i];
     let v1 = p.vel[i] + p.spin[i] * (f.point - x1).perp();
-    let (v2, x2) = if c.is_wall() {
-        (walls[c.j as usize].velocity, f.point)
+    let is_wall = c.is_wall();
+    let (v2, x2, w2) = if is_wall {
+        (walls[c.j as usize].velocity, f.point, 0.0)
     } else {
         let j = c.j as usize;
         let x2 = p.pos[j];
-        (p.vel[j] + p.spin[j] * (f.point - x2).perp(), x2)
+        (p.vel[j] + p.spin[j] * (f.point - x2).perp(), x2, p.spin[j])
     };
     let vrel = v2 - v1;
-    let is_wall = c.is_wall();
     let vn = vrel.dot(f.normal);
     let vs = vrel.dot(t);
+    let m_eff = || {
+        if is_wall {
+            p.mass[i]
+        } else {
+            let j = c.j as usize;
+            p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])
+        }
+    };
+    let (key, j) = (c.key, c.j);
+    let event = |kind, element, mode, position, length, sigma, tau, energy| BondBreakEvent {
+        step: ctx.step,
+        time: ctx.time,
+        contact: key,
+        particle1: i as u32,
+        particle2: j,
+        wall: is_wall,
+        kind,
+        element,
+        mode,
+        position,
+        normal: f.normal,
+        length,
+        sigma,
+        tau,
+        energy,
+    };
     let (force, couple) = match &mut c.law {
         Law::Linear(l) => {
             l.update(f.gap, vs * ctx.dt);
-            let mut fn_ = l.fn_;
-            let mut fs = l.fs;
-            if ctx.viscous > 0.0 && l.fn_ > 0.0 {
-                let m_eff = if is_wall {
-                    p.mass[i]
-                } else {
-                    let j = c.j as usize;
-                    p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])
-                };
-                fn_ -= 2.0 * ctx.viscous * (m_eff * l.kn).sqrt() * vn;
-                if !l.slipping {
-                    fs -= 2.0 * ctx.viscous * (m_eff * l.ks).sqrt() * vs;
-                }
-            }
+            let (fn_, fs) = linear_force(l, vn, vs, m_eff, ctx.viscous);
             (fn_ * f.normal + fs * t, 0.0)
+        }
+        Law::FlatJoint(fj) => {
+            let mut breaks = Vec::new();
+            fj.update(vn * ctx.dt, vs * ctx.dt, (w2 - p.spin[i]) * ctx.dt, &mut breaks);
+            for b in breaks {
+                let at = f.point + b.offset * t;
+                events.push(event(
+                    BondKind::FlatJoint,
+                    b.element,
+                    b.mode,
+                    at,
+                    b.length,
+                    b.sigma,
+                    b.tau,
+                    b.energy,
+                ));
+            }
+            (-fj.fn_tension() * f.normal + fj.fs() * t, fj.moment())
+        }
+        Law::ParallelBond(b) => {
+            b.linear.update(f.gap, vs * ctx.dt);
+            if let Some(br) = b.bond.update(vn * ctx.dt, vs * ctx.dt, (w2 - p.spin[i]) * ctx.dt) {
+                events.push(event(
+                    BondKind::ParallelBond,
+                    0,
+                    br.mode,
+                    f.point,
+                    br.size,
+                    br.sigma,
+                    br.tau,
+                    br.energy,
+                ));
+            }
+            let (fn_, fs) = linear_force(&b.linear, vn, vs, m_eff, ctx.viscous);
+            let (bn, bs) = (b.bond.fn_tension(), b.bond.fs());
+            ((fn_ - bn) * f.normal + (fs + bs) * t, b.bond.moment())
         }
     };
     *load = Load {

@@ -1,0 +1,231 @@
+//! Installing bonds on a packed assembly: flat joints (bonded, gapped or slit, assigned by a
+//! seeded shuffle) or parallel bonds, with per-contact strengths drawn from seeded spreads.
+
+use rand::SeedableRng;
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::seq::SliceRandom;
+use rand_distr::{Distribution, Normal, Weibull};
+use rockdem_engine::contact::{self, Bonded, FlatJoint, FlatJointProps, ParallelBond, ParallelBondProps};
+use rockdem_engine::{EngineError, Law, World};
+
+/// How a strength varies from contact to contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Spread {
+    /// Every contact gets the mean.
+    None,
+    /// Normal with this standard deviation, truncated at zero (redrawn while negative, as
+    /// fistPkg's `N(m, sd) ≥ 0`).
+    Normal {
+        /// Standard deviation (same unit as the mean).
+        sd: f64,
+    },
+    /// Weibull with this shape modulus k and the scale chosen so that the mean is kept:
+    /// `λ = mean/Γ(1 + 1/k)`.
+    Weibull {
+        /// Shape modulus k > 0.
+        shape: f64,
+    },
+}
+
+/// A mean value and its spread.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Varying {
+    /// Mean (SI unit of the property).
+    pub mean: f64,
+    /// Contact-to-contact spread.
+    pub spread: Spread,
+}
+
+impl Varying {
+    /// A value without spread.
+    pub const fn fixed(mean: f64) -> Self {
+        Varying { mean, spread: Spread::None }
+    }
+
+    /// Checks the parameters, naming `name` in the error.
+    pub fn validate(&self, name: &'static str) -> Result<(), EngineError> {
+        let bad = |value, expected| Err(EngineError::InvalidParameter { name, value, expected });
+        if !(self.mean >= 0.0) {
+            return bad(self.mean, "a mean >= 0");
+        }
+        match self.spread {
+            Spread::None => Ok(()),
+            Spread::Normal { sd } if sd >= 0.0 && sd.is_finite() => Ok(()),
+            Spread::Normal { sd } => bad(sd, "a standard deviation >= 0"),
+            Spread::Weibull { shape } if shape > 0.0 && shape.is_finite() => Ok(()),
+            Spread::Weibull { shape } => bad(shape, "a Weibull shape > 0"),
+        }
+    }
+
+    /// Draws one value. Call [`Varying::validate`] first.
+    pub fn sample(&self, rng: &mut Xoshiro256PlusPlus) -> f64 {
+        match self.spread {
+            Spread::None => self.mean,
+            Spread::Normal { sd } if sd == 0.0 => self.mean,
+            Spread::Normal { sd } => {
+                let d = Normal::new(self.mean, sd).expect("validated");
+                (0..1000).map(|_| d.sample(rng)).find(|&x| x >= 0.0).unwrap_or(0.0)
+            }
+            Spread::Weibull { shape } => {
+                let scale = self.mean / libm::tgamma(1.0 + 1.0 / shape);
+                if scale == 0.0 { 0.0 } else { Weibull::new(scale, shape).expect("validated").sample(rng) }
+            }
+        }
+    }
+}
+
+/// A flat-jointed material's bonding recipe (brief §1.4.11, §3.2 step 4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlatJointSpec {
+    /// Element count, radius multiplier, stiffness, friction angle, friction and shear-break
+    /// mode; its tensile strength and cohesion are replaced by draws from the spreads below.
+    pub props: FlatJointProps,
+    /// Tensile strength σc (Pa).
+    pub tensile_strength: Varying,
+    /// Cohesion c (Pa).
+    pub cohesion: Varying,
+    /// Disc pairs with a gap up to this get a flat joint (m, ≥ 0).
+    pub installation_gap: f64,
+    /// Fraction of the flat joints that are bonded, in [0, 1].
+    pub bonded_fraction: f64,
+    /// Fraction that are gapped (unbonded, with an initial gap), in [0, 1 − bonded].
+    pub gapped_fraction: f64,
+    /// Initial gap of the gapped joints: normal, truncated at zero (m).
+    pub gap: Varying,
+}
+
+/// What an installation did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BondCount {
+    /// Flat joints (or parallel bonds) installed.
+    pub installed: usize,
+    /// Of those, bonded.
+    pub bonded: usize,
+    /// Gapped (flat joints only).
+    pub gapped: usize,
+    /// Slit: unbonded with zero initial gap (flat joints only).
+    pub slit: usize,
+}
+
+/// Indices of the disc–disc contacts whose gap is at most `gap`, after making sure every such
+/// pair has a contact.
+fn candidates(world: &mut World, gap: f64) -> Result<Vec<usize>, EngineError> {
+    let old = world.params.activation_distance;
+    world.params.activation_distance = old.max(gap);
+    world.invalidate();
+    world.refresh()?;
+    world.params.activation_distance = old;
+    let (p, walls) = (&world.particles, &world.walls);
+    Ok(world
+        .contacts()
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| !c.is_wall() && contact::frame(c, p, walls).gap <= gap)
+        .map(|(k, _)| k)
+        .collect())
+}
+
+/// Installs flat joints on every disc–disc pair within the installation gap; bonded, gapped
+/// and slit types are assigned by a seeded shuffle (fistPkg assigns them in list order, which
+/// biases them in space). Returns the counts.
+pub fn install_flat_joints(
+    world: &mut World,
+    spec: &FlatJointSpec,
+    seed: u64,
+) -> Result<BondCount, EngineError> {
+    spec.props.validate()?;
+    spec.tensile_strength.validate("tensile_strength")?;
+    spec.cohesion.validate("cohesion")?;
+    spec.gap.validate("gap")?;
+    let frac = |name, value: f64, ok: bool| {
+        if ok {
+            Ok(())
+        } else {
+            Err(EngineError::InvalidParameter { name, value, expected: "a fraction in [0, 1]" })
+        }
+    };
+    frac("bonded_fraction", spec.bonded_fraction, (0.0..=1.0).contains(&spec.bonded_fraction))?;
+    let g = spec.gapped_fraction;
+    frac("gapped_fraction", g, g >= 0.0 && g + spec.bonded_fraction <= 1.0)?;
+    if !(spec.installation_gap >= 0.0) {
+        return Err(EngineError::InvalidParameter {
+            name: "installation_gap",
+            value: spec.installation_gap,
+            expected: "a gap >= 0",
+        });
+    }
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut sites = candidates(world, spec.installation_gap)?;
+    let n = sites.len();
+    let n_bonded = (spec.bonded_fraction * n as f64).round() as usize;
+    let n_gapped = ((spec.gapped_fraction * n as f64).round() as usize).min(n - n_bonded);
+    sites.shuffle(&mut rng);
+    let t = world.params.thickness;
+    for (rank, &k) in sites.iter().enumerate() {
+        let c = &world.contacts()[k];
+        let (r1, r2) = (world.particles.radius[c.i as usize], world.particles.radius[c.j as usize]);
+        let props = FlatJointProps {
+            tensile_strength: spec.tensile_strength.sample(&mut rng),
+            cohesion: spec.cohesion.sample(&mut rng),
+            ..spec.props
+        };
+        let (bonded, gap0) = if rank < n_bonded {
+            (true, 0.0)
+        } else if rank < n_bonded + n_gapped {
+            (false, spec.gap.sample(&mut rng))
+        } else {
+            (false, 0.0)
+        };
+        let fj = FlatJoint::install(&props, r1, Some(r2), t, gap0, bonded);
+        world.set_law(k, Law::FlatJoint(Box::new(fj)));
+    }
+    Ok(BondCount { installed: n, bonded: n_bonded, gapped: n_gapped, slit: n - n_bonded - n_gapped })
+}
+
+/// A parallel-bonded material's bonding recipe.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParallelBondSpec {
+    /// Radius multiplier, stiffness, friction angle and moment factor; strengths come from
+    /// the spreads below.
+    pub props: ParallelBondProps,
+    /// Tensile strength σ̄c (Pa).
+    pub tensile_strength: Varying,
+    /// Cohesion c̄ (Pa).
+    pub cohesion: Varying,
+    /// Disc pairs with a gap up to this get a bond (m, ≥ 0).
+    pub installation_gap: f64,
+}
+
+/// Installs parallel bonds on every disc–disc pair within the installation gap, beside the
+/// linear contact; an overlapping pair's linear reference gap is set to its gap, so it starts
+/// force-free (fistPkg's `_mpAssignPBbond`).
+pub fn install_parallel_bonds(
+    world: &mut World,
+    spec: &ParallelBondSpec,
+    seed: u64,
+) -> Result<BondCount, EngineError> {
+    spec.props.validate()?;
+    spec.tensile_strength.validate("tensile_strength")?;
+    spec.cohesion.validate("cohesion")?;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let sites = candidates(world, spec.installation_gap.max(0.0))?;
+    let t = world.params.thickness;
+    for &k in &sites {
+        let c = &world.contacts()[k];
+        let (r1, r2) = (world.particles.radius[c.i as usize], world.particles.radius[c.j as usize]);
+        let gap = contact::frame(c, &world.particles, &world.walls).gap;
+        let Law::Linear(mut linear) = c.law.clone() else { continue };
+        if gap < 0.0 {
+            linear.ref_gap = gap;
+        }
+        linear.fs = 0.0;
+        let props = ParallelBondProps {
+            tensile_strength: spec.tensile_strength.sample(&mut rng),
+            cohesion: spec.cohesion.sample(&mut rng),
+            ..spec.props
+        };
+        let bond = ParallelBond::install(&props, r1, Some(r2), t);
+        world.set_law(k, Law::ParallelBond(Box::new(Bonded { linear, bond })));
+    }
+    Ok(BondCount { installed: sites.len(), bonded: sites.len(), gapped: 0, slit: 0 })
+}
