@@ -16,6 +16,7 @@ fn world(dt: f64) -> World {
 fn linear(w: &World, k: usize) -> rockdem_engine::Linear {
     match &w.contacts()[k].law {
         Law::Linear(l) => *l,
+        other => panic!("expected a linear contact, got {other:?}"),
     }
 }
 

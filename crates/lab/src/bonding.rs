@@ -45,7 +45,7 @@ impl Varying {
     /// Checks the parameters, naming `name` in the error.
     pub fn validate(&self, name: &'static str) -> Result<(), EngineError> {
         let bad = |value, expected| Err(EngineError::InvalidParameter { name, value, expected });
-        if !(self.mean >= 0.0) {
+        if self.mean.is_nan() || self.mean < 0.0 {
             return bad(self.mean, "a mean >= 0");
         }
         match self.spread {
@@ -61,7 +61,7 @@ impl Varying {
     pub fn sample(&self, rng: &mut Xoshiro256PlusPlus) -> f64 {
         match self.spread {
             Spread::None => self.mean,
-            Spread::Normal { sd } if sd == 0.0 => self.mean,
+            Spread::Normal { sd: 0.0 } => self.mean,
             Spread::Normal { sd } => {
                 let d = Normal::new(self.mean, sd).expect("validated");
                 (0..1000).map(|_| d.sample(rng)).find(|&x| x >= 0.0).unwrap_or(0.0)
@@ -147,7 +147,7 @@ pub fn install_flat_joints(
     frac("bonded_fraction", spec.bonded_fraction, (0.0..=1.0).contains(&spec.bonded_fraction))?;
     let g = spec.gapped_fraction;
     frac("gapped_fraction", g, g >= 0.0 && g + spec.bonded_fraction <= 1.0)?;
-    if !(spec.installation_gap >= 0.0) {
+    if spec.installation_gap.is_nan() || spec.installation_gap < 0.0 {
         return Err(EngineError::InvalidParameter {
             name: "installation_gap",
             value: spec.installation_gap,

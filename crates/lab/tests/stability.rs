@@ -6,7 +6,7 @@ use rockdem_lab::bench::{self, BenchScene};
 
 #[test]
 fn automatic_step_is_stable_and_three_times_it_is_reported() {
-    let mut world = bench::build(BenchScene { particles: 400, seed: 7 }).unwrap();
+    let mut world = bench::build(BenchScene { particles: 400, seed: 7, ..BenchScene::default() }).unwrap();
     let dt = world.dt().unwrap();
     let mut stable = world.clone();
     for _ in 0..100 {
