@@ -30,6 +30,19 @@ pub enum EngineError {
         /// Its velocity.
         vel: DVec2,
     },
+    /// A fixed time step is above the stability limit of some disc.
+    #[error(
+        "time step {dt:.3e} s is unstable: particle {particle} needs less than {limit:.3e} s \
+         (2·sqrt(m/k) from its mass and contact stiffness); use the automatic step or a smaller one"
+    )]
+    TimestepTooLarge {
+        /// The step asked for (s).
+        dt: f64,
+        /// The certain-instability limit (s).
+        limit: f64,
+        /// The disc that sets the limit.
+        particle: usize,
+    },
     /// A disc travelled more than half its radius in one step: kinetic energy is running away.
     #[error(
         "step {step}: particle {particle} moved {travel:.3e} m in one step, more than half its \

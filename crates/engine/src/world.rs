@@ -37,6 +37,8 @@ pub struct World {
     anchor: Vec<DVec2>,
     wall_anchor: Vec<DVec2>,
     dt: f64,
+    /// The parameters the current contact list and time step were made with.
+    applied: Option<StepParams>,
     stale: bool,
     rebuilds: u64,
     /// Frictional work of contacts that no longer exist (J).
@@ -62,6 +64,7 @@ impl World {
             anchor: Vec::new(),
             wall_anchor: Vec::new(),
             dt: 0.0,
+            applied: None,
             stale: true,
             rebuilds: 0,
             retired_slip_work: 0.0,
@@ -141,12 +144,14 @@ impl World {
         self.params.skin.unwrap_or(0.2 * self.particles.mean_radius())
     }
 
-    /// Rebuilds the contact list and time step if anything made them stale.
+    /// Rebuilds the contact list and time step if anything made them stale, including a
+    /// change of [`World::params`].
     pub fn refresh(&mut self) -> Result<(), EngineError> {
-        if self.stale {
+        if self.stale || self.applied != Some(self.params) {
             self.params.validate()?;
             self.rebuild();
-            self.update_timestep();
+            self.update_timestep()?;
+            self.applied = Some(self.params);
             self.stale = false;
         }
         Ok(())
@@ -178,22 +183,37 @@ impl World {
         self.rebuilds += 1;
     }
 
-    fn update_timestep(&mut self) {
+    fn update_timestep(&mut self) -> Result<(), EngineError> {
         let t = self.params.thickness;
         let bb = self.ball_ball;
         let p = &self.particles;
-        let k = timestep::disc_stiffness(p, &self.walls, &self.contacts, &self.adjacency, |i| {
-            let (kn, ks) = bb.stiffness(p.radius[i], Some(p.radius[i]), t);
-            (kn, ks * p.radius[i] * p.radius[i])
-        });
+        let stiffness = |loaded_only| {
+            timestep::disc_stiffness(p, &self.walls, &self.contacts, &self.adjacency, loaded_only, |i| {
+                let (kn, ks) = bb.stiffness(p.radius[i], Some(p.radius[i]), t);
+                (kn, ks * p.radius[i] * p.radius[i])
+            })
+        };
         self.dt = match self.params.timestep {
-            Timestep::Auto { safety } => timestep::critical(p, &k, safety),
-            Timestep::Fixed(dt) => dt,
+            Timestep::Auto { safety } => {
+                let k = stiffness(false);
+                let (scale, _) = timestep::period_scale(p, &k, true);
+                // A model of prescribed discs only has no limit: keep the free-disc estimate.
+                safety * if scale.is_finite() { scale } else { timestep::period_scale(p, &k, false).0 }
+            }
+            Timestep::Fixed(dt) => {
+                let (limit, particle) = timestep::certain_instability(p, &stiffness(true));
+                if dt > limit {
+                    return Err(EngineError::TimestepTooLarge { dt, limit, particle });
+                }
+                dt
+            }
             Timestep::DensityScaled { dt, safety } => {
+                let k = stiffness(false);
                 timestep::scale_density(&mut self.particles, &k, dt, safety);
                 dt
             }
         };
+        Ok(())
     }
 
     /// Advances the model by one step.

@@ -229,3 +229,41 @@ pub fn install_parallel_bonds(
     }
     Ok(BondCount { installed: sites.len(), bonded: sites.len(), gapped: 0, slit: 0 })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mean_of(v: Varying, n: usize) -> (f64, f64) {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
+        let xs: Vec<f64> = (0..n).map(|_| v.sample(&mut rng)).collect();
+        let min = xs.iter().copied().fold(f64::INFINITY, f64::min);
+        (xs.iter().sum::<f64>() / n as f64, min)
+    }
+
+    #[test]
+    fn weibull_spread_keeps_the_mean() {
+        let (mean, min) = mean_of(Varying { mean: 5.0e6, spread: Spread::Weibull { shape: 4.0 } }, 200_000);
+        assert!((mean - 5.0e6).abs() < 0.01 * 5.0e6, "{mean}");
+        assert!(min >= 0.0);
+    }
+
+    #[test]
+    fn normal_spread_is_truncated_at_zero() {
+        // Mean 1, sd 1: about 16 % of raw draws are negative and are drawn again.
+        let (mean, min) = mean_of(Varying { mean: 1.0, spread: Spread::Normal { sd: 1.0 } }, 200_000);
+        assert!(min >= 0.0);
+        // Mean of N(1, 1) truncated at 0: 1 + φ(1)/Φ(1) = 1.2876.
+        assert!((mean - 1.2876).abs() < 0.01, "{mean}");
+        assert_eq!(mean_of(Varying::fixed(3.0), 10).0, 3.0);
+    }
+
+    #[test]
+    fn bad_spreads_are_named() {
+        let err =
+            Varying { mean: 1.0, spread: Spread::Weibull { shape: -2.0 } }.validate("cohesion").unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("cohesion") && text.contains("-2") && text.contains("Weibull"), "{text}");
+        assert!(Varying { mean: f64::NAN, spread: Spread::None }.validate("x").is_err());
+    }
+}

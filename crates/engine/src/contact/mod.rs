@@ -301,7 +301,7 @@ pub(crate) fn evaluate(
         }
         Law::FlatJoint(fj) => {
             let mut breaks = Vec::new();
-            fj.update(vn * ctx.dt, vs * ctx.dt, (w2 - p.spin[i]) * ctx.dt, &mut breaks);
+            let jf = fj.update(vn * ctx.dt, vs * ctx.dt, (w2 - p.spin[i]) * ctx.dt, &mut breaks);
             for b in breaks {
                 let at = f.point + b.offset * t;
                 events.push(event(
@@ -315,7 +315,7 @@ pub(crate) fn evaluate(
                     b.energy,
                 ));
             }
-            (-fj.fn_tension() * f.normal + fj.fs() * t, fj.moment())
+            (-jf.fn_tension * f.normal + jf.fs * t, jf.moment)
         }
         Law::ParallelBond(b) => {
             b.linear.update(f.gap, vs * ctx.dt);
