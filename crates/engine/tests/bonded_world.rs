@@ -303,3 +303,29 @@ fn parallel_bond_fails_in_tension_at_strength_times_area_and_in_bending_at_the_e
     assert_eq!(events.len(), 1);
     assert_eq!(events[0].mode, BreakMode::Tension);
 }
+
+#[test]
+fn opened_joint_persists_until_its_faces_are_two_radii_apart_then_retires() {
+    let mut w = jointed(&two_grains(), &props(0.0, 0.5), false, 0.0);
+    let skin = 0.2 * R;
+    // Pull disc 2 off by 3 mm: far beyond the search range, but less than 2R = 10 mm.
+    w.particles.vel[1] = DVec2::new(0.0, 1.0);
+    w.run(3_000).unwrap();
+    assert!(w.particles.pos[1].y - 2.0 * R > 2.0 * skin, "the gap is beyond the search range");
+    assert!(w.rebuilds() > 1);
+    assert_eq!(w.contacts().len(), 1, "an opened flat joint is kept");
+    assert!(matches!(w.contacts()[0].law, Law::FlatJoint(_)));
+    assert_eq!(joint(&w, 0).fn_tension(), 0.0);
+    // Beyond 2R of relative displacement, with nothing bonded, it goes at the next rebuild.
+    w.run(9_000).unwrap();
+    assert!(joint_gone(&w));
+    // Brought back into contact, the pair meets again through the linear law.
+    w.particles.vel[1] = DVec2::new(0.0, -1.0);
+    w.run(12_100).unwrap();
+    assert_eq!(w.contacts().len(), 1);
+    assert!(matches!(w.contacts()[0].law, Law::Linear(_)));
+}
+
+fn joint_gone(w: &World) -> bool {
+    w.contacts().iter().all(|c| !matches!(c.law, Law::FlatJoint(_)))
+}
