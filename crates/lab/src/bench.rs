@@ -36,40 +36,44 @@ impl Default for BenchScene {
     }
 }
 
-/// Flat-joint bonding of the scene: a sandstone-like cement (brief §7.1 orders of magnitude).
+/// The cement of the bonded scenes, a sandstone-like order of magnitude (brief §7.1):
+/// modulus, stiffness ratio, tensile strength, cohesion (Pa) and friction angle (rad).
+const CEMENT: (f64, f64, f64, f64, f64) = (1.0e9, 1.5, 5.0e6, 20.0e6, 30.0 * std::f64::consts::PI / 180.0);
+
+/// Flat-joint bonding of the scene.
 pub const FLAT_JOINT: FlatJointSpec = FlatJointSpec {
     props: FlatJointProps {
         elements: 2,
         radius_multiplier: 1.0,
-        emod: 1.0e9,
-        kratio: 1.5,
-        tensile_strength: 5.0e6,
-        cohesion: 20.0e6,
-        friction_angle: 30.0 * std::f64::consts::PI / 180.0,
+        emod: CEMENT.0,
+        kratio: CEMENT.1,
+        tensile_strength: CEMENT.2,
+        cohesion: CEMENT.3,
+        friction_angle: CEMENT.4,
         friction: 0.5,
         shear_break: ShearBreak::DropToZero,
     },
-    tensile_strength: Varying::fixed(5.0e6),
-    cohesion: Varying::fixed(20.0e6),
+    tensile_strength: Varying::fixed(CEMENT.2),
+    cohesion: Varying::fixed(CEMENT.3),
     installation_gap: 0.0,
     bonded_fraction: 0.98,
     gapped_fraction: 0.0,
     gap: Varying::fixed(0.0),
 };
 
-/// Parallel-bond bonding of the scene, with the same cement strengths.
+/// Parallel-bond bonding of the scene, with the same cement.
 pub const PARALLEL_BOND: ParallelBondSpec = ParallelBondSpec {
     props: ParallelBondProps {
         radius_multiplier: 1.0,
-        emod: 1.0e9,
-        kratio: 1.5,
-        tensile_strength: 5.0e6,
-        cohesion: 20.0e6,
-        friction_angle: 30.0 * std::f64::consts::PI / 180.0,
+        emod: CEMENT.0,
+        kratio: CEMENT.1,
+        tensile_strength: CEMENT.2,
+        cohesion: CEMENT.3,
+        friction_angle: CEMENT.4,
         moment_factor: 1.0,
     },
-    tensile_strength: Varying::fixed(5.0e6),
-    cohesion: Varying::fixed(20.0e6),
+    tensile_strength: Varying::fixed(CEMENT.2),
+    cohesion: Varying::fixed(CEMENT.3),
     installation_gap: 0.0,
 };
 
