@@ -125,6 +125,7 @@ impl FlatJointProps {
 
 /// Bond state of one element.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
 pub enum ElementState {
     /// Bonded, intact (PFC `fj_state` 3).
     Bonded,
@@ -192,8 +193,10 @@ pub struct ElementBreak {
     pub energy: f64,
 }
 
-/// State of one element. The force and moment are recomputed every update from the joint's
-/// gap and rotation; only the state and the shear force are history.
+/// One element as the accessors report it. Only the bond state, the shear force and the slip
+/// flag are stored history; the normal force and the own moment are pure functions of the
+/// joint's gap and rotation and of the state, so [`FlatJoint::elements`] evaluates them on
+/// demand (exactly as the update does) instead of keeping them in the joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Element {
     /// Bond state.
@@ -213,12 +216,58 @@ impl Element {
         Element { state: ElementState::Unbonded, force: 0.0, moment: 0.0, shear: 0.0, slip: false };
 }
 
+/// The N elements of a joint, from the `ξ = −R` end, as returned by [`FlatJoint::elements`]:
+/// a small inline buffer that derefs to `[Element]` and iterates like one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Elements {
+    items: [Element; MAX_ELEMENTS],
+    n: usize,
+}
+
+impl std::ops::Deref for Elements {
+    type Target = [Element];
+
+    fn deref(&self) -> &[Element] {
+        &self.items[..self.n]
+    }
+}
+
+impl IntoIterator for Elements {
+    type Item = Element;
+    type IntoIter = std::iter::Take<std::array::IntoIter<Element, MAX_ELEMENTS>>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.items.into_iter().take(self.n)
+    }
+}
+
+impl<'a> IntoIterator for &'a Elements {
+    type Item = &'a Element;
+    type IntoIter = std::slice::Iter<'a, Element>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+/// Totals of a flat joint after an update, as [`FlatJoint::update`] returns them (the same
+/// values as [`FlatJoint::fn_tension`], [`FlatJoint::fs`] and [`FlatJoint::moment`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointForce {
+    /// Normal force ΣF^(e), tension positive (N).
+    pub fn_tension: f64,
+    /// Shear force ΣS^(e) on piece 2 along t̂ (N).
+    pub fs: f64,
+    /// Moment on piece 2 about the contact point, Σ(F^(e)ξ_e + M^(e)) (N·m, +ẑ).
+    pub moment: f64,
+}
+
 /// Integrals of a linear stress `σ = k_n (g_m − θ v)` over `v ∈ [−w, w]` around the point
 /// `c` (offset from the element centroid), `g_m` the gap at `c`: returns `(F, M, U)`, the
 /// force `t∫σ`, the moment about the centroid `t∫σ(c + v)` and the strain energy
 /// `t∫½k_n g²`. `knt = k_n·t`. Centred form, so a tiny closed part gives a tiny result
 /// without cancellation.
-#[inline]
+#[inline(always)]
 fn integrate(knt: f64, gm: f64, theta: f64, c: f64, w: f64) -> (f64, f64, f64) {
     let len = 2.0 * w;
     let th_w2_3 = theta * w * w / 3.0;
@@ -232,7 +281,7 @@ fn integrate(knt: f64, gm: f64, theta: f64, c: f64, w: f64) -> (f64, f64, f64) {
 /// and half-length `h`: the stress `k_n·min(0, g)` acts on the closed part only, where
 /// `g(u) = ge − θu < 0` (`u` from the centroid). For θ > 0 that is `u > ge/θ`, for θ < 0
 /// `u < ge/θ`, clipped to the element (brief §1.4.5).
-#[inline]
+#[inline(always)]
 fn unbonded(knt: f64, ge: f64, theta: f64, h: f64) -> (f64, f64, f64) {
     let (p, q) = if theta > 0.0 {
         ((ge / theta).clamp(-h, h), h)
@@ -256,39 +305,62 @@ fn unbonded(knt: f64, ge: f64, theta: f64, h: f64) -> (f64, f64, f64) {
 }
 
 /// Per-contact state of a flat joint.
+///
+/// Laid out for the per-step update, which runs through tens of thousands of boxed joints
+/// every step: the fields it reads and writes come first (`repr(C)` keeps the order), as the
+/// per-joint constants it uses (k_n·t, k_s·A_e, A_e, L_e) rather than the raw properties,
+/// and the element history is stored compactly (state bytes, a slip bit mask, the shear
+/// forces) with nothing the update recomputes: the element forces and moments and the totals
+/// are evaluated on demand by the accessors. With N ≤ 2 an update that breaks nothing and
+/// slides nothing touches only the first 128 bytes (of 224).
 #[derive(Clone, Debug, PartialEq)]
+#[repr(C)]
 pub struct FlatJoint {
-    /// Normal stiffness k_n (Pa/m).
-    kn: f64,
-    /// Shear stiffness k_s (Pa/m).
-    ks: f64,
-    /// Interface half-length R (m).
-    radius: f64,
-    /// Out-of-plane thickness t (m).
-    thickness: f64,
-    /// Number of elements N.
-    n: usize,
-    /// Element length L_e = 2R/N (m).
-    le: f64,
-    tensile_strength: f64,
-    cohesion: f64,
-    /// tan φ, cached: φ only enters through it.
-    tan_phi: f64,
-    friction: f64,
-    shear_break: ShearBreak,
-    /// Initial surface gap g₀ (m).
-    gap0: f64,
     /// Surface gap g_s (m).
     gap: f64,
     /// Relative bend rotation θ_b (rad).
     rotation: f64,
     /// Accumulated shear displacement δ_s (m).
     shear_disp: f64,
-    elements: [Element; MAX_ELEMENTS],
-    fn_tension: f64,
-    fs: f64,
-    moment: f64,
+    /// k_n·t (Pa): normal stiffness times thickness.
+    knt: f64,
+    /// k_s·A_e (N/m): shear stiffness of one element.
+    ks_ae: f64,
+    /// Element area A_e = L_e·t (m²).
+    ae: f64,
+    /// Element length L_e = 2R/N (m).
+    le: f64,
+    /// Interface half-length R (m).
+    radius: f64,
+    tensile_strength: f64,
+    cohesion: f64,
+    /// tan φ, cached: φ only enters through it.
+    tan_phi: f64,
+    friction: f64,
+    /// Number of elements N.
+    n: u8,
+    /// Number of bonded elements.
+    bonded: u8,
+    /// Whether a shear break keeps a residual strength ([`ShearBreak::Residual`]).
+    residual: bool,
+    /// Bit `e` set when element `e` slid in the last update.
+    slip: u8,
+    /// Element bond states (the first `n` are used).
+    state: [ElementState; MAX_ELEMENTS],
+    /// Element shear forces S^(e) on piece 2 along t̂ (N) (the first `n` are used).
+    shear: [f64; MAX_ELEMENTS],
+    // Cold: read on breaks, by residual-strength elements or by the accessors only.
+    /// Residual cohesion times element area, c_r·A_e (N); 0 unless `residual`.
+    residual_ca: f64,
     slip_work: f64,
+    /// Initial surface gap g₀ (m).
+    gap0: f64,
+    /// Normal stiffness k_n (Pa/m).
+    kn: f64,
+    /// Shear stiffness k_s (Pa/m).
+    ks: f64,
+    /// Out-of-plane thickness t (m).
+    thickness: f64,
 }
 
 impl FlatJoint {
@@ -321,162 +393,272 @@ impl FlatJoint {
         let (kn, ks) = props.stiffness(r1, r2);
         let radius = props.radius(r1, r2);
         let n = props.elements;
-        let state = if bonded { ElementState::Bonded } else { ElementState::Unbonded };
-        let mut elements = [Element::EMPTY; MAX_ELEMENTS];
-        for e in &mut elements[..n] {
-            e.state = state;
+        let mut state = [ElementState::Unbonded; MAX_ELEMENTS];
+        if bonded {
+            state[..n].fill(ElementState::Bonded);
         }
-        FlatJoint {
-            kn,
-            ks,
-            radius,
-            thickness,
-            n,
-            le: 2.0 * radius / n as f64,
-            tensile_strength: props.tensile_strength,
-            cohesion: props.cohesion,
-            tan_phi: props.friction_angle.tan(),
-            friction: props.friction,
-            shear_break: props.shear_break,
-            gap0,
+        let le = 2.0 * radius / n as f64;
+        let ae = le * thickness;
+        let mut fj = FlatJoint {
             gap: gap0,
             rotation: 0.0,
             shear_disp: 0.0,
-            elements,
-            fn_tension: 0.0,
-            fs: 0.0,
-            moment: 0.0,
+            knt: kn * thickness,
+            ks_ae: ks * ae,
+            ae,
+            le,
+            radius,
+            tensile_strength: 0.0,
+            cohesion: 0.0,
+            tan_phi: 0.0,
+            friction: 0.0,
+            n: n as u8,
+            bonded: if bonded { n as u8 } else { 0 },
+            residual: false,
+            slip: 0,
+            state,
+            shear: [0.0; MAX_ELEMENTS],
+            residual_ca: 0.0,
             slip_work: 0.0,
-        }
+            gap0,
+            kn,
+            ks,
+            thickness,
+        };
+        fj.store_strengths(props);
+        fj
     }
 
     /// Replaces the strength and friction properties (σ_c, c, φ, μ, shear-break rule) with
     /// those of `props`; geometry and stiffness stay frozen. Takes effect at the next update.
     pub fn set_strengths(&mut self, props: &FlatJointProps) -> Result<(), EngineError> {
         props.validate_strengths()?;
+        self.store_strengths(props);
+        Ok(())
+    }
+
+    fn store_strengths(&mut self, props: &FlatJointProps) {
         self.tensile_strength = props.tensile_strength;
         self.cohesion = props.cohesion;
         self.tan_phi = props.friction_angle.tan();
         self.friction = props.friction;
-        self.shear_break = props.shear_break;
-        Ok(())
+        (self.residual, self.residual_ca) = match props.shear_break {
+            ShearBreak::DropToZero => (false, 0.0),
+            ShearBreak::Residual { cohesion } => (true, cohesion * self.ae),
+        };
     }
 
     /// Advances the joint by one step of relative motion: `d_gap` = Δδ_n (opening positive),
     /// `d_shear` = Δδ_s (piece 2 relative to piece 1 along t̂), `d_rot` = Δθ_b = (ω2 − ω1)Δt.
-    /// Updates every element (elastic step, then strength, then friction) and the totals,
-    /// and pushes one [`ElementBreak`] per element that broke, in element order.
+    /// Updates every element (elastic step, then strength, then friction), pushes one
+    /// [`ElementBreak`] per element that broke, in element order, and returns the new totals
+    /// (the force and moment the engine applies).
     #[inline]
-    pub fn update(&mut self, d_gap: f64, d_shear: f64, d_rot: f64, breaks: &mut Vec<ElementBreak>) {
+    pub fn update(
+        &mut self,
+        d_gap: f64,
+        d_shear: f64,
+        d_rot: f64,
+        breaks: &mut Vec<ElementBreak>,
+    ) -> JointForce {
         self.gap += d_gap;
         self.rotation += d_rot;
         self.shear_disp += d_shear;
+        let done = if self.bonded == self.n {
+            match self.update_bonded(d_shear) {
+                Ok(total) => return total,
+                Err(done) => done,
+            }
+        } else {
+            0
+        };
+        self.update_elements(d_shear, done, breaks)
+    }
+
+    /// The update of a fully bonded joint when no element breaks, the common case: no
+    /// friction, no state changes. Gives up at the first element that would break and
+    /// returns how many elements it has already advanced (their shear force is stored).
+    #[inline(always)]
+    fn update_bonded(&mut self, d_shear: f64) -> Result<JointForce, usize> {
         let (gs, theta) = (self.gap, self.rotation);
-        let knt = self.kn * self.thickness;
-        let le = self.le;
+        let (knt, ks_ae, ae, le, radius) = (self.knt, self.ks_ae, self.ae, self.le, self.radius);
         let h = 0.5 * le;
-        let ae = le * self.thickness;
-        let ks_ae = self.ks * ae;
+        let d_s = ks_ae * d_shear;
+        let (sigma_c, coh, tan_phi) = (self.tensile_strength, self.cohesion, self.tan_phi);
+        let (mut fn_sum, mut fs_sum, mut m_sum) = (0.0, 0.0, 0.0);
+        let n = (self.n as usize).min(MAX_ELEMENTS);
+        for i in 0..n {
+            let xi = -radius + (i as f64 + 0.5) * le;
+            let ge = gs - theta * xi;
+            let shear = self.shear[i] - d_s;
+            let (f, m, _) = integrate(knt, ge, theta, 0.0, h);
+            let sigma = f / ae;
+            if sigma > sigma_c || shear.abs() / ae > coh - sigma * tan_phi {
+                return Err(i);
+            }
+            self.shear[i] = shear;
+            fn_sum += f;
+            fs_sum += shear;
+            m_sum += f * xi + m;
+        }
+        self.slip = 0;
+        Ok(JointForce { fn_tension: fn_sum, fs: fs_sum, moment: m_sum })
+    }
+
+    /// The general update: elements `..done` already carry this step's elastic shear force.
+    #[inline(never)]
+    fn update_elements(&mut self, d_shear: f64, done: usize, breaks: &mut Vec<ElementBreak>) -> JointForce {
+        let (gs, theta) = (self.gap, self.rotation);
+        let (knt, ks_ae, ae, le, radius) = (self.knt, self.ks_ae, self.ae, self.le, self.radius);
+        let h = 0.5 * le;
         let d_s = ks_ae * d_shear;
         let (sigma_c, coh, tan_phi, mu) = (self.tensile_strength, self.cohesion, self.tan_phi, self.friction);
-        let residual = match self.shear_break {
-            ShearBreak::DropToZero => None,
-            ShearBreak::Residual { cohesion } => Some(cohesion * ae),
-        };
         let (mut fn_sum, mut fs_sum, mut m_sum) = (0.0, 0.0, 0.0);
         let mut slip_work = 0.0;
-        for (i, el) in self.elements[..self.n].iter_mut().enumerate() {
-            let xi = -self.radius + (i as f64 + 0.5) * le;
+        let mut slip_mask = 0u8;
+        let n = (self.n as usize).min(MAX_ELEMENTS);
+        for i in 0..n {
+            let xi = -radius + (i as f64 + 0.5) * le;
             let ge = gs - theta * xi;
-            let mut shear = el.shear - d_s;
-            let mut slip = false;
-            let (f, m) = if el.state == ElementState::Bonded {
-                let (f, m, u) = integrate(knt, ge, theta, 0.0, h);
+            let mut shear = if i < done { self.shear[i] } else { self.shear[i] - d_s };
+            let state = self.state[i];
+            let (f, m) = if state == ElementState::Bonded {
+                let (f, m, _) = integrate(knt, ge, theta, 0.0, h);
                 let sigma = f / ae;
                 let tau = shear.abs() / ae;
-                let mode = if sigma > sigma_c {
-                    Some(BreakMode::Tension)
-                } else if tau > coh - sigma * tan_phi {
-                    Some(BreakMode::Shear)
+                if sigma > sigma_c || tau > coh - sigma * tan_phi {
+                    let (f, m, s) = self.break_element(i, xi, ge, shear, sigma, tau, breaks);
+                    shear = s;
+                    (f, m)
                 } else {
-                    None
-                };
-                match mode {
-                    None => (f, m),
-                    Some(mode) => {
-                        let before = u + 0.5 * shear * shear / ks_ae;
-                        let (f, m, u) = unbonded(knt, ge, theta, h);
-                        shear = match (mode, residual) {
-                            (BreakMode::Shear, Some(cr_a)) => {
-                                el.state = ElementState::BrokenShear;
-                                let limit = if f < 0.0 { (cr_a - f * tan_phi).max(0.0) } else { 0.0 };
-                                shear.clamp(-limit, limit)
-                            }
-                            (BreakMode::Shear, None) => {
-                                el.state = ElementState::BrokenShear;
-                                0.0
-                            }
-                            (BreakMode::Tension, _) => {
-                                el.state = ElementState::BrokenTension;
-                                0.0
-                            }
-                        };
-                        let after = u + 0.5 * shear * shear / ks_ae;
-                        breaks.push(ElementBreak {
-                            element: i,
-                            mode,
-                            offset: xi,
-                            length: le,
-                            sigma,
-                            tau,
-                            energy: before - after,
-                        });
-                        (f, m)
-                    }
+                    (f, m)
                 }
             } else {
                 let (f, m, _) = unbonded(knt, ge, theta, h);
                 if f < 0.0 {
-                    let limit = match (el.state, residual) {
-                        (ElementState::BrokenShear, Some(cr_a)) => (cr_a - f * tan_phi).max(0.0),
-                        _ => -mu * f,
+                    let limit = if self.residual && state == ElementState::BrokenShear {
+                        (self.residual_ca - f * tan_phi).max(0.0)
+                    } else {
+                        -mu * f
                     };
                     if shear.abs() > limit {
                         // The spring gives back (|S| − limit)/(k_s A_e) of travel as sliding.
                         slip_work += limit * (shear.abs() - limit) / ks_ae;
                         shear = limit.copysign(shear);
-                        slip = true;
+                        slip_mask |= 1 << i;
                     }
                 } else {
                     shear = 0.0;
                 }
                 (f, m)
             };
-            *el = Element { state: el.state, force: f, moment: m, shear, slip };
+            self.shear[i] = shear;
             fn_sum += f;
             fs_sum += shear;
             m_sum += f * xi + m;
         }
-        self.fn_tension = fn_sum;
-        self.fs = fs_sum;
-        self.moment = m_sum;
-        self.slip_work += slip_work;
+        self.slip = slip_mask;
+        if slip_work != 0.0 {
+            self.slip_work += slip_work;
+        }
+        JointForce { fn_tension: fn_sum, fs: fs_sum, moment: m_sum }
+    }
+
+    /// Breaks bonded element `i` (centroid `xi`, centroid gap `ge`, trial shear `shear`,
+    /// centroid stresses `sigma`, `tau` that exceed a strength): sets its state, records the
+    /// break and returns its unbonded `(F, M)` and its shear force after the break.
+    #[cold]
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn break_element(
+        &mut self,
+        i: usize,
+        xi: f64,
+        ge: f64,
+        shear: f64,
+        sigma: f64,
+        tau: f64,
+        breaks: &mut Vec<ElementBreak>,
+    ) -> (f64, f64, f64) {
+        let (knt, ks_ae, theta, h) = (self.knt, self.ks_ae, self.rotation, 0.5 * self.le);
+        let mode = if sigma > self.tensile_strength { BreakMode::Tension } else { BreakMode::Shear };
+        let (_, _, u) = integrate(knt, ge, theta, 0.0, h);
+        let before = u + 0.5 * shear * shear / ks_ae;
+        let (f, m, u) = unbonded(knt, ge, theta, h);
+        let shear = match mode {
+            BreakMode::Shear if self.residual => {
+                self.bonded -= 1;
+                self.state[i] = ElementState::BrokenShear;
+                let limit = if f < 0.0 { (self.residual_ca - f * self.tan_phi).max(0.0) } else { 0.0 };
+                shear.clamp(-limit, limit)
+            }
+            BreakMode::Shear => {
+                self.bonded -= 1;
+                self.state[i] = ElementState::BrokenShear;
+                0.0
+            }
+            BreakMode::Tension => {
+                self.bonded -= 1;
+                self.state[i] = ElementState::BrokenTension;
+                0.0
+            }
+        };
+        let after = u + 0.5 * shear * shear / ks_ae;
+        breaks.push(ElementBreak {
+            element: i,
+            mode,
+            offset: xi,
+            length: self.le,
+            sigma,
+            tau,
+            energy: before - after,
+        });
+        (f, m, shear)
+    }
+
+    /// Normal force, own moment and strain energy `(F^(e), M^(e), U_n^(e))` of element `e`
+    /// at the current gap and rotation, by the update's own formulas.
+    fn element_normal(&self, e: usize) -> (f64, f64, f64) {
+        let h = 0.5 * self.le;
+        let ge = self.gap - self.rotation * self.element_offset(e);
+        if self.state[e].is_bonded() {
+            integrate(self.knt, ge, self.rotation, 0.0, h)
+        } else {
+            unbonded(self.knt, ge, self.rotation, h)
+        }
+    }
+
+    /// The totals of the last update, evaluated from the stored state.
+    pub fn force(&self) -> JointForce {
+        let (mut fn_sum, mut fs_sum, mut m_sum) = (0.0, 0.0, 0.0);
+        for e in 0..self.n as usize {
+            let (f, m, _) = self.element_normal(e);
+            fn_sum += f;
+            fs_sum += self.shear[e];
+            m_sum += f * self.element_offset(e) + m;
+        }
+        JointForce { fn_tension: fn_sum, fs: fs_sum, moment: m_sum }
     }
 
     /// Normal force ΣF^(e), tension positive (N).
     pub fn fn_tension(&self) -> f64 {
-        self.fn_tension
+        self.force().fn_tension
     }
 
     /// Shear force ΣS^(e) on piece 2 along t̂ (N).
     pub fn fs(&self) -> f64 {
-        self.fs
+        // Summed from +0 as the update does (`Iterator::sum` starts from −0).
+        let mut fs = 0.0;
+        for s in &self.shear[..self.n as usize] {
+            fs += s;
+        }
+        fs
     }
 
     /// Moment on piece 2 about the contact point, Σ(F^(e)ξ_e + M^(e)) (N·m, +ẑ). For a bonded
     /// joint bent by θ_b it is the restoring −k_n·I·θ_b (brief §1.4.7).
     pub fn moment(&self) -> f64 {
-        self.moment
+        self.force().moment
     }
 
     /// Stiffnesses for the critical time step `(k_n A, k_s A, k_n I)` (N/m, N/m, N·m/rad)
@@ -490,17 +672,17 @@ impl FlatJoint {
 
     /// True while at least one element is bonded.
     pub fn is_bonded(&self) -> bool {
-        self.elements().iter().any(|e| e.state.is_bonded())
+        self.bonded > 0
     }
 
     /// Number of bonded elements.
     pub fn bonded_elements(&self) -> usize {
-        self.elements().iter().filter(|e| e.state.is_bonded()).count()
+        self.bonded as usize
     }
 
     /// True while the joint carries load: some element bonded or in compression.
     pub fn is_active(&self) -> bool {
-        self.elements().iter().any(|e| e.state.is_bonded() || e.force < 0.0)
+        self.is_bonded() || (0..self.n as usize).any(|e| self.element_normal(e).0 < 0.0)
     }
 
     /// Elastic energy stored in element `e` (J): `t∫½k_n g² dξ` over its loaded part plus
@@ -510,21 +692,14 @@ impl FlatJoint {
     ///
     /// If `e` is not below [`FlatJoint::element_count`].
     pub fn element_strain_energy(&self, e: usize) -> f64 {
-        let el = &self.elements()[e];
-        let knt = self.kn * self.thickness;
-        let h = 0.5 * self.le;
-        let ge = self.gap - self.rotation * self.element_offset(e);
-        let normal = if el.state.is_bonded() {
-            integrate(knt, ge, self.rotation, 0.0, h).2
-        } else {
-            unbonded(knt, ge, self.rotation, h).2
-        };
-        normal + 0.5 * el.shear * el.shear / (self.ks * self.le * self.thickness)
+        assert!(e < self.element_count(), "element {e} out of range for {} elements", self.n);
+        let shear = self.shear[e];
+        self.element_normal(e).2 + 0.5 * shear * shear / (self.ks * self.le * self.thickness)
     }
 
     /// Elastic energy stored in the joint (J).
     pub fn strain_energy(&self) -> f64 {
-        (0..self.n).map(|e| self.element_strain_energy(e)).sum()
+        (0..self.element_count()).map(|e| self.element_strain_energy(e)).sum()
     }
 
     /// Work dissipated by friction on unbonded elements since installation (J).
@@ -583,7 +758,7 @@ impl FlatJoint {
 
     /// Number of elements N.
     pub fn element_count(&self) -> usize {
-        self.n
+        self.n as usize
     }
 
     /// Element length L_e = 2R/N (m).
@@ -596,9 +771,26 @@ impl FlatJoint {
         -self.radius + (e as f64 + 0.5) * self.le
     }
 
-    /// The N elements, from the `ξ = −R` end.
-    pub fn elements(&self) -> &[Element] {
-        &self.elements[..self.n]
+    /// Element `e` (0-based from the `ξ = −R` end), its force and moment evaluated at the
+    /// current gap and rotation.
+    ///
+    /// # Panics
+    ///
+    /// If `e` is not below [`FlatJoint::element_count`].
+    pub fn element(&self, e: usize) -> Element {
+        assert!(e < self.element_count(), "element {e} out of range for {} elements", self.n);
+        let (force, moment, _) = self.element_normal(e);
+        Element { state: self.state[e], force, moment, shear: self.shear[e], slip: self.slip & (1 << e) != 0 }
+    }
+
+    /// The N elements, from the `ξ = −R` end, their forces and moments evaluated at the
+    /// current gap and rotation.
+    pub fn elements(&self) -> Elements {
+        let mut items = [Element::EMPTY; MAX_ELEMENTS];
+        for (e, item) in items[..self.element_count()].iter_mut().enumerate() {
+            *item = self.element(e);
+        }
+        Elements { items, n: self.element_count() }
     }
 }
 
