@@ -62,3 +62,14 @@ pub enum EngineError {
         dt: f64,
     },
 }
+
+/// `Ok` when `ok` holds for a non-NaN `value`, else [`EngineError::InvalidParameter`] naming
+/// the parameter, the value and the expected range.
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), EngineError> {
+    if ok && !value.is_nan() { Ok(()) } else { Err(EngineError::InvalidParameter { name, value, expected }) }
+}

@@ -65,12 +65,9 @@ impl Default for StepParams {
     }
 }
 
+/// Step parameters must also be finite.
 fn check(name: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), EngineError> {
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(EngineError::InvalidParameter { name, value, expected })
-    }
+    crate::error::check(name, value, ok && value.is_finite(), expected)
 }
 
 impl StepParams {

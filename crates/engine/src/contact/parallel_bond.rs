@@ -31,10 +31,7 @@ pub struct ParallelBondProps {
     pub moment_factor: f64,
 }
 
-/// `Ok` when `ok` holds for a non-NaN `value`, else the engine's parameter error.
-fn check(name: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), EngineError> {
-    if ok && !value.is_nan() { Ok(()) } else { Err(EngineError::InvalidParameter { name, value, expected }) }
-}
+use crate::error::check;
 
 impl ParallelBondProps {
     /// Checks every field's range; the error names the field, its value and the valid range.
