@@ -66,10 +66,7 @@ pub struct FlatJointProps {
     pub shear_break: ShearBreak,
 }
 
-/// `Ok` when `ok` holds for a non-NaN `value`, else the engine's parameter error.
-fn check(name: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), EngineError> {
-    if ok && !value.is_nan() { Ok(()) } else { Err(EngineError::InvalidParameter { name, value, expected }) }
-}
+use crate::error::check;
 
 /// Shortest length and bar length `(r, L)` of the deformability method: `(min(R1,R2), R1+R2)`
 /// for two discs, `(R1, R1)` for a disc on a wall (`r2 = None`).
@@ -85,23 +82,14 @@ impl FlatJointProps {
     pub fn validate(&self) -> Result<(), EngineError> {
         let n = self.elements;
         check("elements", n as f64, (1..=MAX_ELEMENTS).contains(&n), "an element count in 1..=8")?;
-        let l = self.radius_multiplier;
-        check("radius_multiplier", l, l > 0.0 && l.is_finite(), "a multiplier > 0")?;
-        check("emod", self.emod, self.emod > 0.0 && self.emod.is_finite(), "a modulus > 0")?;
-        let k = self.kratio;
-        check("kratio", k, k > 0.0 && k.is_finite(), "a stiffness ratio > 0")?;
+        super::check_deformability(self.radius_multiplier, self.emod, self.kratio)?;
         self.validate_strengths()
     }
 
     /// Checks the strength and friction fields only (the ones that may change after
     /// installation).
     fn validate_strengths(&self) -> Result<(), EngineError> {
-        let s = self.tensile_strength;
-        check("tensile_strength", s, s >= 0.0, "a stress >= 0 (may be infinite)")?;
-        check("cohesion", self.cohesion, self.cohesion >= 0.0, "a stress >= 0 (may be infinite)")?;
-        let phi = self.friction_angle;
-        let half_pi = std::f64::consts::FRAC_PI_2;
-        check("friction_angle", phi, (0.0..half_pi).contains(&phi), "an angle in [0, pi/2) rad")?;
+        super::check_strength(self.tensile_strength, self.cohesion, self.friction_angle)?;
         let mu = self.friction;
         check("friction", mu, mu >= 0.0 && mu.is_finite(), "a friction coefficient >= 0")?;
         if let ShearBreak::Residual { cohesion } = self.shear_break {

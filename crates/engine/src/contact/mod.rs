@@ -13,6 +13,7 @@ pub use flat_joint::{FlatJoint, FlatJointProps};
 pub use linear::{Linear, LinearProps};
 pub use parallel_bond::{ParallelBond, ParallelBondProps};
 
+use crate::error::{EngineError, check};
 use crate::events::{BondBreakEvent, BondKind};
 use crate::particles::Particles;
 use crate::walls::Wall;
@@ -30,6 +31,27 @@ pub fn ball_ball_key(i: u32, j: u32) -> u64 {
 /// Key of a disc–wall contact.
 pub fn ball_wall_key(ball: u32, wall: u32) -> u64 {
     WALL_BIT | ((wall as u64) << 32) | ball as u64
+}
+
+/// Checks the deformability fields shared by the bonded laws.
+pub(crate) fn check_deformability(radius_multiplier: f64, emod: f64, kratio: f64) -> Result<(), EngineError> {
+    let (l, k) = (radius_multiplier, kratio);
+    check("radius_multiplier", l, l > 0.0 && l.is_finite(), "a multiplier > 0")?;
+    check("emod", emod, emod > 0.0 && emod.is_finite(), "a modulus > 0")?;
+    check("kratio", k, k > 0.0 && k.is_finite(), "a stiffness ratio > 0")
+}
+
+/// Checks the Mohr-Coulomb strength fields shared by the bonded laws.
+pub(crate) fn check_strength(
+    tensile_strength: f64,
+    cohesion: f64,
+    friction_angle: f64,
+) -> Result<(), EngineError> {
+    let s = tensile_strength;
+    check("tensile_strength", s, s >= 0.0, "a stress >= 0 (may be infinite)")?;
+    check("cohesion", cohesion, cohesion >= 0.0, "a stress >= 0 (may be infinite)")?;
+    let (phi, half_pi) = (friction_angle, std::f64::consts::FRAC_PI_2);
+    check("friction_angle", phi, (0.0..half_pi).contains(&phi), "an angle in [0, pi/2) rad")
 }
 
 /// A linear contact with a parallel bond acting beside it (Potyondy & Cundall 2004).

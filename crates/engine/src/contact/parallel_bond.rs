@@ -36,22 +36,13 @@ use crate::error::check;
 impl ParallelBondProps {
     /// Checks every field's range; the error names the field, its value and the valid range.
     pub fn validate(&self) -> Result<(), EngineError> {
-        let l = self.radius_multiplier;
-        check("radius_multiplier", l, l > 0.0 && l.is_finite(), "a multiplier > 0")?;
-        check("emod", self.emod, self.emod > 0.0 && self.emod.is_finite(), "a modulus > 0")?;
-        let k = self.kratio;
-        check("kratio", k, k > 0.0 && k.is_finite(), "a stiffness ratio > 0")?;
+        super::check_deformability(self.radius_multiplier, self.emod, self.kratio)?;
         self.validate_strengths()
     }
 
     /// Checks the strength fields only (the ones that may change after installation).
     fn validate_strengths(&self) -> Result<(), EngineError> {
-        let s = self.tensile_strength;
-        check("tensile_strength", s, s >= 0.0, "a stress >= 0 (may be infinite)")?;
-        check("cohesion", self.cohesion, self.cohesion >= 0.0, "a stress >= 0 (may be infinite)")?;
-        let phi = self.friction_angle;
-        let half_pi = std::f64::consts::FRAC_PI_2;
-        check("friction_angle", phi, (0.0..half_pi).contains(&phi), "an angle in [0, pi/2) rad")?;
+        super::check_strength(self.tensile_strength, self.cohesion, self.friction_angle)?;
         let b = self.moment_factor;
         check("moment_factor", b, (0.0..=1.0).contains(&b), "a factor in [0, 1]")
     }
