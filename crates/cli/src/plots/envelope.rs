@@ -1,0 +1,63 @@
+//! The strength envelope: tests and fitted criteria in the (σ3, σ1) plane.
+
+use super::*;
+
+/// The strength envelope: the tests' `points` (σ3, σ1 in Pa, plotted in MPa) as markers, and
+/// each labelled line (a fitted criterion, σ3, σ1 in Pa) as a curve. Writes `<out_stem>.png`
+/// and `<out_stem>.svg`.
+pub fn envelope_plot(
+    points: &[(f64, f64)],
+    lines: &[(&str, Vec<(f64, f64)>)],
+    out_stem: &Path,
+) -> anyhow::Result<()> {
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let to_mpa = |p: &(f64, f64)| (p.0 / MPA, p.1 / MPA);
+    let fig = EnvelopeFigure {
+        points: points.iter().filter(finite).map(to_mpa).collect(),
+        lines: lines.iter().map(|(l, pts)| (*l, pts.iter().filter(finite).map(to_mpa).collect())).collect(),
+    };
+    render(out_stem, |r| fig.draw(r), |r| fig.draw(r))
+}
+
+/// What [`envelope_plot`] draws, in MPa.
+struct EnvelopeFigure<'a> {
+    points: Vec<(f64, f64)>,
+    lines: Vec<(&'a str, Vec<(f64, f64)>)>,
+}
+
+impl EnvelopeFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+        let all = || self.points.iter().chain(self.lines.iter().flat_map(|(_, p)| p.iter()));
+        let x_range = padded_range(all().map(|p| p.0).chain([0.0]));
+        let y_range = padded_range(all().map(|p| p.1).chain([0.0]));
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(root)
+            .margin(20)
+            .x_label_area_size(60)
+            .y_label_area_size(90)
+            .build_cartesian_2d(x_range, y_range)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("σ3 (MPa)")
+            .y_desc("σ1 (MPa)")
+            .label_style((FONT, 18))
+            .axis_desc_style((FONT, 22))
+            .draw()
+            .map_err(plot_err)?;
+        for ((label, pts), colour) in self.lines.iter().zip(PALETTE.iter().cycle()) {
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
+                .map_err(plot_err)?
+                .label(*label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        }
+        chart
+            .draw_series(self.points.iter().map(|&p| Circle::new(p, 6, BLUE.filled())))
+            .map_err(plot_err)?
+            .label("tests")
+            .legend(|(x, y)| Circle::new((x + 10, y), 6, BLUE.filled()));
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,169 @@
+//! The specimen drawn to scale: discs, bonds, cracks by mode, walls.
+
+use super::*;
+
+/// Width of the specimen figure's PNG (pixels); its height follows the specimen's aspect.
+pub const SPECIMEN_WIDTH: u32 = 1200;
+
+/// Layout of the specimen figure (pixels): margin, axis label areas, height limits.
+const SPEC_MARGIN: u32 = 20;
+const SPEC_X_LABELS: u32 = 50;
+const SPEC_Y_LABELS: u32 = 90;
+const SPEC_HEIGHT: Range<u32> = 300..2400;
+
+/// Colours of the specimen figure.
+const DISC_FILL: RGBColor = RGBColor(215, 215, 215);
+const DISC_EDGE: RGBColor = RGBColor(120, 120, 120);
+const BOND: RGBColor = RGBColor(50, 50, 50);
+const TENSION: RGBColor = RGBColor(220, 20, 20);
+const SHEAR: RGBColor = RGBColor(20, 60, 230);
+
+/// A straight segment between two points (plot units).
+type Segment = [(f64, f64); 2];
+
+/// Vertices of the polygon a disc is drawn as.
+const DISC_SIDES: usize = 24;
+
+/// The specimen: discs as grey circles, intact bonds (contacts whose law is bonded) as thin
+/// dark lines between the disc centres, `cracks` as segments of their length across their
+/// normal (red: tension, blue: shear), and the walls as thick black lines, at equal scale on
+/// both axes (mm). Writes `<out_stem>.png` ([`SPECIMEN_WIDTH`] wide) and `<out_stem>.svg`.
+pub fn specimen_plot(w: &World, cracks: &[BondBreakEvent], out_stem: &Path) -> anyhow::Result<()> {
+    const MM: f64 = 1e3;
+    let p = &w.particles;
+    let discs: Vec<((f64, f64), f64)> = p
+        .pos
+        .iter()
+        .zip(&p.radius)
+        .map(|(c, &r)| ((c.x * MM, c.y * MM), r * MM))
+        .filter(|((x, y), r)| x.is_finite() && y.is_finite() && r.is_finite())
+        .collect();
+    let bonds: Vec<Segment> = w
+        .contacts()
+        .iter()
+        .filter(|c| !c.is_wall() && c.law.is_bonded())
+        .filter_map(|c| {
+            let (a, b) = (p.pos.get(c.i as usize)?, p.pos.get(c.j as usize)?);
+            Some([(a.x * MM, a.y * MM), (b.x * MM, b.y * MM)])
+        })
+        .collect();
+    let segment = |e: &BondBreakEvent| {
+        let half = 0.5 * e.length * MM;
+        let (tx, ty) = (-e.normal.y, e.normal.x);
+        let (cx, cy) = (e.position.x * MM, e.position.y * MM);
+        [(cx - half * tx, cy - half * ty), (cx + half * tx, cy + half * ty)]
+    };
+    let finite = |s: &Segment| s.iter().all(|q| q.0.is_finite() && q.1.is_finite());
+    let cracks_of = |mode: BreakMode| -> Vec<Segment> {
+        cracks.iter().filter(|e| e.mode == mode).map(segment).filter(finite).collect()
+    };
+    let walls: Vec<Segment> =
+        w.walls.iter().map(|k| [(k.a.x * MM, k.a.y * MM), (k.b.x * MM, k.b.y * MM)]).filter(finite).collect();
+    let (tension, shear) = (cracks_of(BreakMode::Tension), cracks_of(BreakMode::Shear));
+
+    // The bounding box of everything drawn, then a size and ranges at equal scale.
+    let xs = discs
+        .iter()
+        .flat_map(|((x, _), r)| [x - r, x + r])
+        .chain(walls.iter().chain(&tension).chain(&shear).flat_map(|s| [s[0].0, s[1].0]));
+    let ys = discs
+        .iter()
+        .flat_map(|((_, y), r)| [y - r, y + r])
+        .chain(walls.iter().chain(&tension).chain(&shear).flat_map(|s| [s[0].1, s[1].1]));
+    let (x_range, y_range) = (padded_range(xs), padded_range(ys));
+    let plot_w = (SPECIMEN_WIDTH - 2 * SPEC_MARGIN - SPEC_Y_LABELS) as f64;
+    let (dx, dy) = (x_range.end - x_range.start, y_range.end - y_range.start);
+    let frame = 2 * SPEC_MARGIN + SPEC_X_LABELS;
+    let height = ((plot_w * dy / dx).round() as u32 + frame).clamp(SPEC_HEIGHT.start, SPEC_HEIGHT.end);
+    let plot_h = (height - frame) as f64;
+    // Widen whichever range is short of the plot's aspect, about its centre.
+    let widen = |r: Range<f64>, span: f64| {
+        let c = 0.5 * (r.start + r.end);
+        (c - 0.5 * span)..(c + 0.5 * span)
+    };
+    let scale = (dx / plot_w).max(dy / plot_h);
+    let fig = SpecimenFigure {
+        discs,
+        bonds,
+        tension,
+        shear,
+        walls,
+        x_range: widen(x_range, scale * plot_w),
+        y_range: widen(y_range, scale * plot_h),
+    };
+    render_sized(out_stem, (SPECIMEN_WIDTH, height), |r| fig.draw(r), |r| fig.draw(r))
+}
+
+/// What [`specimen_plot`] draws, in mm.
+struct SpecimenFigure {
+    /// Centre and radius.
+    discs: Vec<((f64, f64), f64)>,
+    bonds: Vec<Segment>,
+    tension: Vec<Segment>,
+    shear: Vec<Segment>,
+    walls: Vec<Segment>,
+    x_range: Range<f64>,
+    y_range: Range<f64>,
+}
+
+impl SpecimenFigure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(root)
+            .margin(SPEC_MARGIN)
+            .x_label_area_size(SPEC_X_LABELS)
+            .y_label_area_size(SPEC_Y_LABELS)
+            .build_cartesian_2d(self.x_range.clone(), self.y_range.clone())
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (mm)")
+            .y_desc("y (mm)")
+            .label_style((FONT, 18))
+            .axis_desc_style((FONT, 22))
+            .draw()
+            .map_err(plot_err)?;
+        let outline = |&((x, y), r): &((f64, f64), f64)| -> Vec<(f64, f64)> {
+            (0..DISC_SIDES)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / DISC_SIDES as f64;
+                    (x + r * a.cos(), y + r * a.sin())
+                })
+                .collect()
+        };
+        if !self.discs.is_empty() {
+            chart
+                .draw_series(self.discs.iter().map(|d| Polygon::new(outline(d), DISC_FILL.filled())))
+                .map_err(plot_err)?
+                .label(format!("discs ({})", self.discs.len()))
+                .legend(|(x, y)| Circle::new((x + 10, y), 6, DISC_FILL.filled().stroke_width(1)));
+            chart
+                .draw_series(self.discs.iter().map(|d| {
+                    let mut pts = outline(d);
+                    pts.push(pts[0]);
+                    PathElement::new(pts, DISC_EDGE.stroke_width(1))
+                }))
+                .map_err(plot_err)?;
+        }
+        let lines: [(&str, &[Segment], RGBColor, u32); 4] = [
+            ("intact bonds", &self.bonds, BOND, 1),
+            ("tensile cracks", &self.tension, TENSION, 3),
+            ("shear cracks", &self.shear, SHEAR, 3),
+            ("walls", &self.walls, BLACK, 4),
+        ];
+        for (label, segs, colour, width) in lines {
+            if segs.is_empty() {
+                continue;
+            }
+            let style = colour.stroke_width(width);
+            chart
+                .draw_series(segs.iter().map(|s| PathElement::new(s.to_vec(), style)))
+                .map_err(plot_err)?
+                .label(format!("{label} ({})", segs.len()))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        Ok(())
+    }
+}
