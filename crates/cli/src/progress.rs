@@ -35,7 +35,7 @@ impl Display {
             p.phase,
             p.step,
             p.stress / 1e6,
-            p.cracks
+            p.cracks.len()
         ));
         if let Some(f) = p.fraction {
             bar.set_position((f.clamp(0.0, 1.0) * SCALE as f64) as u64);

@@ -5,12 +5,13 @@
 //! `genesis-report.json`. A biaxial series (`confinement = [...]`) puts each test in
 //! `DIR/sigma3_<value>MPa/` and writes `DIR/envelope.csv` and a `DIR/summary.json` that
 //! lists them. `--check-rate` repeats the test at half the loading rate in `DIR/half-rate/`
-//! and adds `rate_check` to the summaries (brief §2.6, check 3).
+//! and adds `rate_check` to the summaries (brief §2.6, check 3). `--vtk-every N` (or
+//! `record.vtk_every`) adds a ParaView time series of the loading to each test's folder.
 
 use crate::genesis::{describe_shape, round_sig};
-use crate::outputs;
 use crate::progress::Display;
 use crate::test_file::{self, Loading, SpecimenSource, Test, TestFile, sigma3_dir};
+use crate::{outputs, vtk};
 use anyhow::{Context, bail};
 use clap::Args;
 use rockdem_engine::EngineError;
@@ -44,6 +45,10 @@ pub struct RunArgs {
     /// peak changed (a change of 5 % or more means the rate is too high).
     #[arg(long)]
     pub check_rate: bool,
+    /// Write a VTK snapshot of the first loading record and of every N-th after it into
+    /// DIR/vtk/, listed in DIR/series.pvd for ParaView (overrides `record.vtk_every`).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub vtk_every: Option<u64>,
 }
 
 /// A relative change of the peak at half the rate from this on is a warning.
@@ -136,15 +141,17 @@ fn run_file(args: &RunArgs, tf: &TestFile, material: Option<Material>) -> anyhow
     let jobs = jobs_of(&tf.loading);
     let mut results: Vec<(Outcome, Option<RateCheck>)> = Vec::new();
     for job in &jobs {
-        let outcome = run_job(args, tf, job, &specimen)?;
-        outputs::write(&args.out.join(&job.dir), &outcome)?;
+        let dir = args.out.join(&job.dir);
+        let outcome = run_job(args, tf, job, &specimen, &dir)?;
+        outputs::write(&dir, &outcome)?;
         results.push((outcome, None));
     }
     if args.check_rate {
         let half_dir = args.out.join("half-rate");
         for ((full, check), job) in results.iter_mut().zip(jobs_of(&tf.loading.half_rate())) {
-            let half = run_job(args, tf, &job, &specimen)?;
-            outputs::write(&half_dir.join(&job.dir), &half)?;
+            let dir = half_dir.join(&job.dir);
+            let half = run_job(args, tf, &job, &specimen, &dir)?;
+            outputs::write(&dir, &half)?;
             let rc = RateCheck::new(full.summary.peak_strength_pa, half.summary.peak_strength_pa);
             let mut summary = outputs::summary_json(full)?;
             summary["rate_check"] = rc.json();
@@ -208,17 +215,47 @@ fn make_specimen(args: &RunArgs, tf: &TestFile, material_read: Option<Material>)
     }
 }
 
-/// Runs one test on a copy of the specimen, with the progress line.
-fn run_job(args: &RunArgs, tf: &TestFile, job: &Job, specimen: &Specimen) -> anyhow::Result<Outcome> {
+/// Runs one test on a copy of the specimen, with the progress line and, if asked for, the
+/// VTK time series of its loading into `dir`, the test's output folder.
+fn run_job(
+    args: &RunArgs,
+    tf: &TestFile,
+    job: &Job,
+    specimen: &Specimen,
+    dir: &Path,
+) -> anyhow::Result<Outcome> {
     let display = Display::new(args.quiet);
-    let mut progress = |p: Progress| display.update(&p);
+    let mut series = args.vtk_every.or(tf.vtk_every).map(|every| vtk::Series::new(dir, every));
+    // The machine cannot be stopped from here: the first failed snapshot ends the series
+    // and is reported once the test is over.
+    let mut series_error = None;
+    let mut progress = |p: Progress| {
+        display.update(&p);
+        if p.phase == "loading"
+            && series_error.is_none()
+            && let Some(s) = &mut series
+            && let Err(e) = s.record(p.world, p.cracks)
+        {
+            series_error = Some(e);
+        }
+    };
     let result = job.machine.run(specimen.clone(), &mut progress);
     display.finish();
     let what = match job.sigma3 {
         Some(s) => format!("the {} test at σ3 = {} MPa", tf.test.name(), mpa(s)),
         None => format!("the {} test", tf.test.name()),
     };
-    result.with_context(|| format!("{what} of {} failed", args.test.display()))
+    let series_error = series_error.map(|e| e.context(format!("the VTK time series of {what}")));
+    match (result, series_error) {
+        (Ok(outcome), None) => Ok(outcome),
+        (Ok(_), Some(e)) => Err(e),
+        (Err(test), series_error) => {
+            if let Some(e) = series_error {
+                eprintln!("error: {e:#}");
+            }
+            Err(test).with_context(|| format!("{what} of {} failed", args.test.display()))
+        }
+    }
 }
 
 /// The peak at the full and at half the loading rate.

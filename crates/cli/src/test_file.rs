@@ -165,6 +165,9 @@ pub struct TestFile {
     pub specimen: SpecimenSource,
     /// The machine settings.
     pub loading: Loading,
+    /// Records between VTK snapshots of the loading (`record.vtk_every`); `None` writes only
+    /// the final state, since a series costs disk space at every snapshot.
+    pub vtk_every: Option<u64>,
 }
 
 /// The sub-folder of one confinement of a biaxial series: `sigma3_0.5MPa`.
@@ -217,11 +220,13 @@ pub fn parse(text: &str, file: &str, base: &Path) -> Result<TestFile, TestFileEr
         read_loading(&mut keys, test)?
     };
     let mut every = record_every(&loading);
-    {
+    let vtk_every = {
         let mut keys = Keys { reader: &mut reader, prefix: "record", table: record_table, known: Vec::new() };
         keys.steps("every", "record_every", &mut every)?;
+        let vtk_every = keys.records("vtk_every")?;
         keys.finish()?;
-    }
+        vtk_every
+    };
     set_record_every(&mut loading, every);
 
     let checked = match &loading {
@@ -233,7 +238,7 @@ pub fn parse(text: &str, file: &str, base: &Path) -> Result<TestFile, TestFileEr
     if let Err(e) = checked {
         return Err(reader.engine_error(&e));
     }
-    Ok(TestFile { test, specimen, loading })
+    Ok(TestFile { test, specimen, loading, vtk_every })
 }
 
 fn test_names() -> String {
@@ -450,21 +455,37 @@ impl<'t, 'i> Keys<'_, '_, 't, 'i> {
         Ok(())
     }
 
+    /// A whole number >= 0 at `key` and where it is written, if given; `expected` says
+    /// what it counts in errors.
+    fn whole(&mut self, key: &'static str, expected: &str) -> Result<Option<(u64, Range<usize>)>, FileError> {
+        let Some(v) = self.get(key) else { return Ok(None) };
+        let bad = || self.reader.src.at(v.span(), &self.path(key), format!("expected {expected}"));
+        match v.get_ref() {
+            DeValue::Integer(i) => match u64::from_str_radix(i.as_str(), i.radix()) {
+                Ok(n) => Ok(Some((n, v.span()))),
+                Err(_) => Err(bad()),
+            },
+            _ => Err(bad()),
+        }
+    }
+
     /// A whole number of steps (>= 1 is left to `validate()`).
     fn steps(&mut self, key: &'static str, field: &'static str, target: &mut u64) -> Result<(), FileError> {
-        let v = self.get(key);
-        if let Some(v) = v {
-            let path = self.path(key);
-            let bad = |src: &Source<'_>| src.at(v.span(), &path, "expected a whole number of steps".into());
-            *target = match v.get_ref() {
-                DeValue::Integer(i) => {
-                    u64::from_str_radix(i.as_str(), i.radix()).map_err(|_| bad(&self.reader.src))?
-                }
-                _ => return Err(bad(&self.reader.src)),
-            };
+        let given = self.whole(key, "a whole number of steps")?;
+        if let Some((n, _)) = given {
+            *target = n;
         }
-        self.remember(field, key, *target as f64, v.map(Spanned::span));
+        self.remember(field, key, *target as f64, given.map(|(_, span)| span));
         Ok(())
+    }
+
+    /// An optional whole number of records >= 1, checked here as no machine takes it.
+    fn records(&mut self, key: &'static str) -> Result<Option<u64>, FileError> {
+        let expected = "a whole number of records >= 1";
+        match self.whole(key, expected)? {
+            Some((0, span)) => Err(self.reader.src.at(span, &self.path(key), format!("expected {expected}"))),
+            given => Ok(given.map(|(n, _)| n)),
+        }
     }
 
     /// A pair of fractions `[lo, hi]`, remembered as `<key>.lo` and `<key>.hi`.

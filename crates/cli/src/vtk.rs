@@ -2,20 +2,43 @@
 //! `.vtu`/`.vtp` files, and a `.pvd` collection tying snapshots to their times.
 //!
 //! A small hand-written writer: every data array is `format="ascii"`, floats are written
-//! with `{}` (shortest round-trip), and the model's plane is z = 0.
+//! with `{:e}` (the shortest form that reads back exactly, in exponent form, so 1e-300 is
+//! six characters and not three hundred), and the model's plane is z = 0.
 
 use anyhow::Context;
 use rockdem_engine::contact::flat_joint::BreakMode;
 use rockdem_engine::{BondBreakEvent, World};
 use rockdem_lab::atomic::write_atomic;
-use std::fmt::{Display, Write};
+use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 /// VTK cell type of a single vertex.
 const VTK_VERTEX: u8 = 1;
 
+/// A value of an ASCII data array, in the form VTK's readers parse.
+trait Ascii {
+    fn write(&self, out: &mut String);
+}
+
+impl Ascii for f64 {
+    fn write(&self, out: &mut String) {
+        let _ = write!(out, "{self:e}");
+    }
+}
+
+macro_rules! ascii_int {
+    ($($t:ty),*) => {$(
+        impl Ascii for $t {
+            fn write(&self, out: &mut String) {
+                let _ = write!(out, "{self}");
+            }
+        }
+    )*};
+}
+ascii_int!(u8, i64, usize);
+
 /// Appends a `DataArray` of `comps` components holding `values`.
-fn data_array<T: Display>(out: &mut String, ty: &str, name: &str, comps: usize, values: &[T]) {
+fn data_array<T: Ascii>(out: &mut String, ty: &str, name: &str, comps: usize, values: &[T]) {
     let _ = write!(out, "<DataArray type=\"{ty}\" Name=\"{name}\"");
     if comps != 1 {
         let _ = write!(out, " NumberOfComponents=\"{comps}\"");
@@ -25,7 +48,7 @@ fn data_array<T: Display>(out: &mut String, ty: &str, name: &str, comps: usize, 
         if k > 0 {
             out.push(if k % comps == 0 { '\n' } else { ' ' });
         }
-        let _ = write!(out, "{v}");
+        v.write(out);
     }
     out.push_str("\n</DataArray>\n");
 }
@@ -188,17 +211,26 @@ fn escape_attr(s: &str) -> String {
     out
 }
 
-/// A ParaView `.pvd` collection of `(time, file)` entries, the files relative to the `.pvd`.
-pub fn pvd(entries: &[(f64, String)]) -> String {
+/// A ParaView `.pvd` collection: per time, the files of its parts (`part="0"`, `"1"`, …, in
+/// order), relative to the `.pvd`, so that ParaView shows each part as its own time series.
+pub fn pvd(entries: &[(f64, Vec<String>)]) -> String {
     let mut out = String::new();
     header(&mut out, "Collection");
-    for (t, file) in entries {
-        let _ =
-            writeln!(out, "<DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{}\"/>", escape_attr(file));
+    for (t, files) in entries {
+        for (part, file) in files.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "<DataSet timestep=\"{t:e}\" group=\"\" part=\"{part}\" file=\"{}\"/>",
+                escape_attr(file)
+            );
+        }
     }
     out.push_str("</Collection>\n</VTKFile>\n");
     out
 }
+
+/// The files of one state, after its stem and `_`.
+const PARTS: [&str; 4] = ["particles.vtu", "bonds.vtp", "cracks.vtp", "walls.vtp"];
 
 /// Writes `<stem>_particles.vtu`, `<stem>_bonds.vtp`, `<stem>_cracks.vtp` and
 /// `<stem>_walls.vtp` into `dir` (which must exist), each atomically, and returns their
@@ -209,17 +241,84 @@ pub fn write_state(
     w: &World,
     cracks: &[BondBreakEvent],
 ) -> anyhow::Result<Vec<PathBuf>> {
-    let files = [
-        (format!("{stem}_particles.vtu"), particles_vtu(w)),
-        (format!("{stem}_bonds.vtp"), bonds_vtp(w)),
-        (format!("{stem}_cracks.vtp"), cracks_vtp(cracks)),
-        (format!("{stem}_walls.vtp"), walls_vtp(w)),
-    ];
-    let mut paths = Vec::with_capacity(files.len());
-    for (name, text) in files {
-        let path = dir.join(name);
+    let texts = [particles_vtu(w), bonds_vtp(w), cracks_vtp(cracks), walls_vtp(w)];
+    let mut paths = Vec::with_capacity(PARTS.len());
+    for (part, text) in PARTS.iter().zip(texts) {
+        let path = dir.join(format!("{stem}_{part}"));
         write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
         paths.push(path);
     }
     Ok(paths)
+}
+
+/// The folder of the snapshots, inside the series' folder.
+const SERIES_FOLDER: &str = "vtk";
+
+/// The collection of a time series, next to its folder.
+const SERIES_PVD: &str = "series.pvd";
+
+/// The start of a snapshot's stem, before its zero-padded step.
+const SNAPSHOT_PREFIX: &str = "step-";
+
+/// A time series of snapshots for ParaView, written as the test runs: the state of every
+/// `every`-th record (the first one included) into `<dir>/vtk/step-<NNNNNNNN>_*`, and after
+/// each snapshot `<dir>/series.pvd` rewritten atomically, so that a run that is killed
+/// still leaves a series ParaView opens.
+#[derive(Debug)]
+pub struct Series {
+    dir: PathBuf,
+    every: u64,
+    /// Records seen so far.
+    records: u64,
+    /// Time and part files of each snapshot, relative to `dir`.
+    entries: Vec<(f64, Vec<String>)>,
+}
+
+impl Series {
+    /// A series into `dir` (created at the first snapshot), one snapshot every `every` >= 1
+    /// records.
+    pub fn new(dir: &Path, every: u64) -> Self {
+        Series { dir: dir.to_path_buf(), every, records: 0, entries: Vec::new() }
+    }
+
+    /// Counts one record of the model `w` with the cracks so far, and writes a snapshot if
+    /// it is due. The first snapshot removes the snapshots an earlier run left in the
+    /// folder, which the new `series.pvd` would not list.
+    pub fn record(&mut self, w: &World, cracks: &[BondBreakEvent]) -> anyhow::Result<()> {
+        let due = self.records.is_multiple_of(self.every);
+        self.records += 1;
+        if !due {
+            return Ok(());
+        }
+        let folder = self.dir.join(SERIES_FOLDER);
+        if self.entries.is_empty() {
+            std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display()))?;
+            remove_snapshots(&folder)?;
+        }
+        let paths = write_state(&folder, &format!("{SNAPSHOT_PREFIX}{:08}", w.step), w, cracks)?;
+        let files = paths
+            .iter()
+            .map(|p| format!("{SERIES_FOLDER}/{}", p.file_name().expect("a file name").to_string_lossy()))
+            .collect();
+        self.entries.push((w.time, files));
+        let path = self.dir.join(SERIES_PVD);
+        write_atomic(&path, pvd(&self.entries).as_bytes())
+            .with_context(|| format!("writing {}", path.display()))
+    }
+}
+
+/// Removes the snapshot files (`step-*_particles.vtu`, …) in `folder`, and nothing else.
+fn remove_snapshots(folder: &Path) -> anyhow::Result<()> {
+    let entries = std::fs::read_dir(folder).with_context(|| format!("reading {}", folder.display()))?;
+    for entry in entries {
+        let path = entry.with_context(|| format!("reading {}", folder.display()))?.path();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let snapshot = name.strip_prefix(SNAPSHOT_PREFIX).is_some_and(|rest| {
+            PARTS.iter().any(|p| rest.strip_suffix(p).is_some_and(|step| step.ends_with('_')))
+        });
+        if snapshot && path.is_file() {
+            std::fs::remove_file(&path).with_context(|| format!("removing {}", path.display()))?;
+        }
+    }
+    Ok(())
 }

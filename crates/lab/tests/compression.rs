@@ -209,7 +209,7 @@ fn example_size_ucs() {
     eprintln!("genesis: {} grains in {:.1} s", sp.report.particles, t.elapsed().as_secs_f64());
     let o = compression::run(sp, &CompressionSettings::default(), &mut |p| {
         if p.step.is_multiple_of(5000) {
-            eprintln!("{} {} {:.3e} Pa, {} cracks", p.phase, p.step, p.stress, p.cracks);
+            eprintln!("{} {} {:.3e} Pa, {} cracks", p.phase, p.step, p.stress, p.cracks.len());
         }
     })
     .unwrap();

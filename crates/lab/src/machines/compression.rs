@@ -367,8 +367,9 @@ pub fn run(
                 phase: "loading",
                 step: k,
                 stress: dev,
-                cracks: cracks.counts.total,
+                cracks: &cracks.events,
                 fraction,
+                world: w,
             });
         }
         if done {

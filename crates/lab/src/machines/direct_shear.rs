@@ -424,8 +424,9 @@ pub fn run(
             phase: "loading",
             step: steps,
             stress: tau,
-            cracks: counts.total,
+            cracks: &cracks.events,
             fraction: Some((ds / sb.max_shear_displacement).clamp(0.0, 1.0)),
+            world: w,
         });
         let dropped = s.post_peak.is_some_and(|f| {
             peak.value > MIN_PEAK_FOR_STOP * s.normal_stress && tau < peak.value && peak.fallen_to(tau, f)

@@ -66,8 +66,9 @@ impl ToFailure {
                 phase: "loading",
                 step: steps,
                 stress,
-                cracks: counts.total,
+                cracks: &cracks.events,
                 fraction: Some((strain / self.max_strain).min(1.0)),
+                world: w,
             });
             if peak.dropped(stress, self.post_peak, counts.total) {
                 return Ok(Failed { peak, post_peak_reached: true, steps });

@@ -3,7 +3,7 @@
 use super::quasi_static::QuasiStatic;
 use super::record::{CrackCounts, History};
 use crate::specimen::Specimen;
-use rockdem_engine::BondBreakEvent;
+use rockdem_engine::{BondBreakEvent, World};
 use std::collections::BTreeMap;
 
 /// The headline results of a test (`summary.json`).
@@ -48,8 +48,9 @@ pub struct Outcome {
     pub specimen: Specimen,
 }
 
-/// A progress report, sent every record step.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A progress report, sent every record step. It lends the model and the crack catalogue
+/// so that a caller can take snapshots (a VTK time series) without the machines knowing.
+#[derive(Clone, Copy, Debug)]
 pub struct Progress<'a> {
     /// Stage name ("seating", "loading").
     pub phase: &'a str,
@@ -57,8 +58,10 @@ pub struct Progress<'a> {
     pub step: u64,
     /// The controlling stress now (Pa).
     pub stress: f64,
-    /// Cracks so far.
-    pub cracks: usize,
+    /// Every crack so far, in order: the catalogue `cracks.csv` will hold up to now.
+    pub cracks: &'a [BondBreakEvent],
     /// Fraction of the stage done, when known (for an ETA).
     pub fraction: Option<f64>,
+    /// The model at this record step.
+    pub world: &'a World,
 }

@@ -56,8 +56,9 @@ impl Seating {
                     phase: "seating",
                     step: steps,
                     stress,
-                    cracks: cracks.counts.total,
+                    cracks: &cracks.events,
                     fraction: None,
+                    world: w,
                 });
                 if at_target && r <= self.ratio_limit {
                     return Ok(Seated { steps, converged: true, ratio: r });
