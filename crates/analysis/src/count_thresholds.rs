@@ -17,7 +17,7 @@
 //! [`segmented::SEARCH_POINTS`] points by uniform index sampling and then refines on all
 //! points (see [`segmented`]), so a 10⁴-point history takes a fraction of a second.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::segmented::{self, Segmented};
@@ -87,7 +87,7 @@ impl Default for CountOptions {
 
 /// A transient burst: the count rate rose and then fell back (almost) to its earlier value,
 /// so it is not the onset of stable crack growth. Reported so that the rejection is visible.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Burst {
     /// Abscissa where the burst starts (a breakpoint).
     pub start: f64,
@@ -102,7 +102,7 @@ pub struct Burst {
 }
 
 /// One threshold, located on the abscissa and translated to stress.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Threshold {
     /// Breakpoint abscissa (in the units of `x`).
     pub abscissa: f64,
@@ -118,7 +118,7 @@ pub struct Threshold {
 
 /// Result of [`count_thresholds`]: the thresholds, why one is missing, and the fit they come
 /// from, so that a plot can show the evidence.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CountThresholds {
     /// Crack initiation, or `None` (see `why_not`).
     pub ci: Option<Threshold>,

@@ -20,7 +20,7 @@
 //! Both are extrapolations of a fit to compressive data: Mohr-Coulomb is well known to
 //! overestimate the tensile strength of rock, which is why a tension cut-off is used.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// Why an envelope could not be fitted. `index` is the 0-based position of the offending
@@ -112,7 +112,7 @@ impl EnvelopeError {
 }
 
 /// A linear Mohr-Coulomb envelope σ1 = σc + k·σ3 fitted by least squares (residuals in σ1).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MohrCoulomb {
     /// Number of points fitted.
     pub points: usize,
@@ -141,7 +141,7 @@ impl MohrCoulomb {
 
 /// A Hoek-Brown envelope of intact rock (s = 1, a = 0.5),
 /// σ1 = σ3 + σci·√(mi·σ3/σci + 1), fitted by nonlinear least squares (residuals in σ1).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HoekBrown {
     /// Number of points fitted.
     pub points: usize,
@@ -191,7 +191,7 @@ impl HoekBrown {
 
 /// The equivalent Mohr-Coulomb parameters of a Hoek-Brown envelope for confinements up to
 /// σ3max (Hoek, Carranza-Torres & Corkum 2002, their equations 13 and 14).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EquivalentMc {
     /// The upper end of the confinement range, σ3max.
     pub sigma3_max: f64,

@@ -35,7 +35,7 @@
 
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Largest segment count accepted by [`fit`]: the normal equations are fixed-size arrays, and
 /// more segments than this has no physical reading in a threshold analysis.
@@ -56,7 +56,7 @@ const MAX_SWEEPS: usize = 100;
 ///
 /// Kept in slope form (one slope per segment) because thresholds are read from slope
 /// *changes*; `predict` rebuilds the hinge form.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Segmented {
     /// Abscissae where consecutive segments join, increasing (empty for one segment).
     pub breakpoints: Vec<f64>,

@@ -40,6 +40,9 @@ pub struct EnvelopeArgs {
     /// Print the results as JSON (keys in docs/outputs.md) instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Also draw the tests and the fitted criteria as PLOT.png and PLOT.svg.
+    #[arg(long, value_name = "PLOT")]
+    pub plot: Option<PathBuf>,
 }
 
 /// All results of the command, in SI and radians.
@@ -63,10 +66,15 @@ pub fn run(args: &EnvelopeArgs) -> anyhow::Result<()> {
     for w in &warnings {
         eprintln!("warning: {w}");
     }
+    if let Some(stem) = &args.plot {
+        let points: Vec<(f64, f64)> =
+            env.sigma3.values.iter().copied().zip(env.sigma1.values.iter().copied()).collect();
+        crate::figures::envelope_with(&points, Some(&env.mc), env.hb.as_ref().ok(), stem)?;
+    }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&to_json(args, &env))?);
+        crate::stdout::print(&format!("{}\n", serde_json::to_string_pretty(&to_json(args, &env))?))?;
     } else {
-        print!("{}", format_table(args, &env));
+        crate::stdout::print(&format_table(args, &env))?;
     }
     Ok(())
 }

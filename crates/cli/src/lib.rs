@@ -3,13 +3,16 @@
 
 pub mod bench;
 pub mod envelope;
+pub mod figures;
 pub mod genesis;
 pub mod material_file;
 pub mod outputs;
 pub mod plots;
 pub mod progress;
+pub mod replot;
 pub mod report;
 pub mod run;
+pub mod stdout;
 pub mod table;
 pub mod test_file;
 pub mod thresholds;

@@ -1,7 +1,7 @@
 //! `rockdem`: the command line of the virtual rock laboratory.
 
 use clap::{Parser, Subcommand};
-use rockdem::{bench, envelope, genesis, report, run, thresholds};
+use rockdem::{bench, envelope, genesis, replot, run, thresholds};
 
 /// rockdem — a 2D bonded-particle virtual rock laboratory.
 #[derive(Parser)]
@@ -26,9 +26,9 @@ enum Command {
     /// Find crack initiation (CI) and crack damage (CD) from a cumulative crack count against
     /// stress (or strain, displacement, time) in a CSV file (docs/outputs.md).
     Thresholds(thresholds::ThresholdsArgs),
-    /// Redraw the stress curve of a `rockdem run` output folder from its history.csv and
-    /// summary.json, and write report.html (one self-contained page) beside it.
-    Plot(report::PlotArgs),
+    /// Redraw every figure of a `rockdem run` output folder from its files, and write its
+    /// report.html (one self-contained page) again.
+    Plot(replot::PlotArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -38,6 +38,6 @@ fn main() -> anyhow::Result<()> {
         Command::Run(args) => run::run(&args),
         Command::Envelope(args) => envelope::run(&args),
         Command::Thresholds(args) => thresholds::run(&args),
-        Command::Plot(args) => report::run(&args),
+        Command::Plot(args) => replot::run(&args),
     }
 }

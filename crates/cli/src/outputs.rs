@@ -1,13 +1,12 @@
 //! The files every test writes into its output folder: `summary.json`, `history.csv`,
-//! `cracks.csv`, the final state as `final.rds`, the stress curve as `stress.png`/`.svg`, the
-//! broken specimen as `specimen.png`/`.svg` (and the dilation and normal stress of a shear
-//! test as `shear.png`/`.svg`), and
-//! the final state for ParaView as `final_{particles,bonds,cracks,walls}.vt*`, and last the
+//! `cracks.csv`, the final state as `final.rds`, the figures of [`figures::draw`], the final
+//! state for ParaView as `final_{particles,bonds,cracks,walls}.vt*`, and last the
 //! self-contained `report.html` that shows them. Each is
 //! written atomically, so a killed run leaves either the previous file or the new one, never
 //! half of one.
 
-use crate::{plots, vtk};
+use crate::plots::CrackSegment;
+use crate::{figures, vtk};
 use anyhow::Context;
 use rockdem_engine::BondBreakEvent;
 use rockdem_lab::atomic::write_atomic;
@@ -50,20 +49,6 @@ fn summary_with(
     Ok(summary)
 }
 
-/// The stress curve with the cracks beside it and CI, CD and the peak marked, as
-/// `stress.png` and `stress.svg`.
-fn stress_plot(dir: &Path, outcome: &Outcome, analyses: &Option<analysis::Analyses>) -> anyhow::Result<()> {
-    let Some(a) = analyses else { return Ok(()) };
-    let [x, _, stress] = a.columns;
-    let mut marks = Vec::new();
-    if let Some(c) = &a.count {
-        marks.extend(c.ci.as_ref().map(|t| ("CI", t.stress)));
-        marks.extend(c.cd.as_ref().map(|t| ("CD", t.stress)));
-        marks.push(("peak", c.peak_stress));
-    }
-    plots::stress_curve(&outcome.history, x, stress, x, &marks, &dir.join("stress"))
-}
-
 /// Writes all outputs of a test into `dir` (created if missing).
 pub fn write(dir: &Path, outcome: &Outcome) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir)
@@ -71,17 +56,36 @@ pub fn write(dir: &Path, outcome: &Outcome) -> anyhow::Result<()> {
     let analyses = analysis::analyse(outcome);
     let summary = serde_json::to_vec_pretty(&summary_with(outcome, &analyses)?)?;
     write_file(&dir.join("summary.json"), &summary)?;
-    stress_plot(dir, outcome, &analyses)?;
-    plots::specimen_plot(&outcome.specimen.world, &outcome.cracks, &dir.join("specimen"))?;
-    if outcome.summary.test == "direct_shear" {
-        plots::shear_curves(&outcome.history, &dir.join("shear"))?;
-    }
+    let cracks: Vec<CrackSegment> = outcome.cracks.iter().map(CrackSegment::from).collect();
+    figures::draw(
+        dir,
+        &figures::TestFigures {
+            test: &outcome.summary.test,
+            history: &outcome.history,
+            columns: analyses.as_ref().map(|a| a.columns),
+            count: analyses.as_ref().and_then(|a| a.count.as_ref()),
+            world: Some(&outcome.specimen.world),
+            cracks: &cracks,
+        },
+    )?;
     vtk::write_state(dir, "final", &outcome.specimen.world, &outcome.cracks)?;
     write_file(&dir.join("history.csv"), &history_csv(&outcome.history)?)?;
     write_file(&dir.join("cracks.csv"), &cracks_csv(&outcome.cracks)?)?;
     let path = dir.join("final.rds");
     outcome.specimen.write(&path).with_context(|| format!("cannot write {}", path.display()))?;
     crate::report::write_report(dir)?;
+    Ok(())
+}
+
+/// Copies the run's input files into `dir/inputs/` under the given names (`test.toml`,
+/// `material.toml`), so the folder says what produced it and the report can show it.
+pub fn write_inputs(dir: &Path, files: &[(&str, &Path)]) -> anyhow::Result<()> {
+    let folder = dir.join("inputs");
+    std::fs::create_dir_all(&folder).with_context(|| format!("cannot create {}", folder.display()))?;
+    for (name, source) in files {
+        let bytes = std::fs::read(source).with_context(|| format!("cannot read {}", source.display()))?;
+        write_file(&folder.join(name), &bytes)?;
+    }
     Ok(())
 }
 
@@ -144,12 +148,14 @@ pub fn write_summary(dir: &Path, summary: &serde_json::Value) -> anyhow::Result<
 /// Columns of `envelope.csv`, the strength envelope of a biaxial series.
 pub const ENVELOPE_COLUMNS: [&str; 2] = ["sigma3_pa", "sigma1_peak_pa"];
 
-/// Writes `dir/envelope.csv`: one row (σ3, σ1 at peak) per confinement, in Pa.
+/// Writes `dir/envelope.csv`, one row (σ3, σ1 at peak) per confinement in Pa, and the
+/// envelope figure with its fits.
 pub fn write_envelope(dir: &Path, points: &[(f64, f64)]) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(ENVELOPE_COLUMNS)?;
     for (s3, s1) in points {
         w.write_record([s3.to_string(), s1.to_string()])?;
     }
-    write_file(&dir.join("envelope.csv"), &w.into_inner()?)
+    write_file(&dir.join("envelope.csv"), &w.into_inner()?)?;
+    figures::envelope_of(points, &dir.join("envelope"))
 }

@@ -1,35 +1,17 @@
-//! `rockdem plot DIR`: regenerates the stress curve of a finished `rockdem run` from its
-//! `history.csv` and `summary.json`, and writes `report.html`, one self-contained page (inline
-//! CSS, no scripts, no external URLs) with the summary, the thresholds and every `*.png` of the
-//! folder embedded.
+//! `report.html`: one self-contained page (inline CSS, no scripts, no external URLs) with a
+//! run's inputs, its summary, its thresholds and every `*.png` of its folder embedded.
 
-use crate::plots;
-use anyhow::{Context, anyhow, bail};
+use anyhow::{Context, bail};
 use base64::Engine;
 use rockdem_lab::atomic::write_atomic;
-use rockdem_lab::machines::record::History;
 use serde_json::Value;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 const MPA: f64 = 1e6;
 
-/// Arguments of `rockdem plot`.
-#[derive(clap::Args, Debug)]
-pub struct PlotArgs {
-    /// Output folder of a `rockdem run` (with `history.csv` and `summary.json`).
-    pub dir: PathBuf,
-}
-
-/// Runs `rockdem plot`: the stress curve again, then the report.
-pub fn run(args: &PlotArgs) -> anyhow::Result<()> {
-    plot(&args.dir)?;
-    let report = write_report(&args.dir)?;
-    println!("wrote {} and {}", args.dir.join("stress.png").display(), report.display());
-    Ok(())
-}
-
-fn check_dir(dir: &Path) -> anyhow::Result<()> {
+/// Fails unless `dir` is a folder.
+pub(crate) fn check_dir(dir: &Path) -> anyhow::Result<()> {
     if !dir.is_dir() {
         bail!("{}: no such output folder", dir.display());
     }
@@ -37,69 +19,13 @@ fn check_dir(dir: &Path) -> anyhow::Result<()> {
 }
 
 /// Reads `dir/summary.json`.
-fn read_summary(dir: &Path) -> anyhow::Result<Value> {
+pub(crate) fn read_summary(dir: &Path) -> anyhow::Result<Value> {
     let path = dir.join("summary.json");
     if !path.is_file() {
         bail!("{}: missing (is {} a `rockdem run` output folder?)", path.display(), dir.display());
     }
     let bytes = std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
     serde_json::from_slice(&bytes).with_context(|| format!("{}: not valid JSON", path.display()))
-}
-
-/// Reads a `history.csv` back into a [`History`]; empty cells become NaN.
-pub fn read_history(path: &Path) -> anyhow::Result<History> {
-    if !path.is_file() {
-        bail!("{}: missing", path.display());
-    }
-    let mut reader = csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
-    let columns: Vec<String> = reader
-        .headers()
-        .with_context(|| format!("{}: no header", path.display()))?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    let mut rows = Vec::new();
-    for (i, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{}: row {}", path.display(), i + 2))?;
-        let row = record
-            .iter()
-            .map(|v| {
-                let v = v.trim();
-                if v.is_empty() {
-                    Ok(f64::NAN)
-                } else {
-                    v.parse::<f64>()
-                        .map_err(|_| anyhow!("{}: row {}: `{v}` is not a number", path.display(), i + 2))
-                }
-            })
-            .collect::<anyhow::Result<Vec<f64>>>()?;
-        rows.push(row);
-    }
-    Ok(History { columns, rows })
-}
-
-/// Regenerates `dir/stress.png` and `dir/stress.svg` from `history.csv` and `summary.json`.
-pub fn plot(dir: &Path) -> anyhow::Result<()> {
-    check_dir(dir)?;
-    let summary = read_summary(dir)?;
-    let history = read_history(&dir.join("history.csv"))?;
-    let th = &summary["thresholds"];
-    let cols: Vec<&str> =
-        th["columns"].as_array().map(|a| a.iter().filter_map(Value::as_str).collect()).unwrap_or_default();
-    let [x, _, stress] = cols[..] else {
-        bail!("{}: no `thresholds.columns` [x, count, stress]", dir.join("summary.json").display());
-    };
-    let count = &th["count"];
-    let mut marks = Vec::new();
-    for (label, key) in [("CI", "ci"), ("CD", "cd")] {
-        if let Some(s) = count[key]["stress"].as_f64() {
-            marks.push((label, s));
-        }
-    }
-    if let Some(p) = count["peak_stress"].as_f64() {
-        marks.push(("peak", p));
-    }
-    plots::stress_curve(&history, x, stress, x, &marks, &dir.join("stress"))
 }
 
 /// Escapes text for HTML content and attribute values.
@@ -154,29 +80,47 @@ pub fn write_report(dir: &Path) -> anyhow::Result<PathBuf> {
          <style>{STYLE}</style>\n</head>\n<body>\n<h1>{title}</h1>"
     );
 
+    match s["runs"].as_array() {
+        Some(runs) => series(&mut html, &s, runs),
+        None => test(&mut html, &s),
+    }
+    images(&mut html, dir)?;
+    inputs(&mut html, dir)?;
+    html.push_str("</body>\n</html>\n");
+
+    let path = dir.join("report.html");
+    write_atomic(&path, html.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
+}
+
+/// The summary and thresholds of one test.
+fn test(html: &mut String, s: &Value) {
     html.push_str("<h2>Summary</h2>\n<table>\n");
-    row(&mut html, "peak strength (MPa)", &num(&s["peak_strength_pa"], MPA));
+    row(html, "peak strength (MPa)", &num(&s["peak_strength_pa"], MPA));
     if let Some(m) = s["moduli"].as_object() {
         for (k, v) in m {
             let (k, scale) = if let Some(base) = k.strip_suffix("_pa") {
                 (format!("{base} (GPa)"), 1e9)
             } else if let Some(base) = k.strip_suffix("_pa_per_m") {
                 (format!("{base} (GPa/m)"), 1e9)
+            } else if let Some(base) = k.strip_suffix("_deg") {
+                (format!("{base} (°)"), 1.0)
             } else {
                 (k.clone(), 1.0)
             };
-            row(&mut html, &k, &num(v, scale));
+            let k = k.replace('_', " ");
+            row(html, &k, &num(v, scale));
         }
     }
     if let Some(c) = s["cracks"].as_object() {
         for (k, v) in c {
-            row(&mut html, &format!("cracks: {k}"), &text(v));
+            row(html, &format!("cracks: {k}"), &text(v));
         }
     }
-    row(&mut html, "cracks before the peak", &text(&s["cracks_before_peak"]));
-    row(&mut html, "steps", &text(&s["steps"]));
-    row(&mut html, "time step (s)", &s["timestep_s"].as_f64().map_or("—".into(), |t| format!("{t:.4e}")));
-    row(&mut html, "wall-clock (s)", &num(&s["wall_clock_s"], 1.0));
+    row(html, "cracks before the peak", &text(&s["cracks_before_peak"]));
+    row(html, "steps", &text(&s["steps"]));
+    row(html, "time step (s)", &s["timestep_s"].as_f64().map_or("—".into(), |t| format!("{t:.4e}")));
+    row(html, "wall-clock (s)", &num(&s["wall_clock_s"], 1.0));
     let q = &s["quasi_static"];
     let verdict = match q["ok"].as_bool() {
         Some(true) => "yes",
@@ -184,7 +128,7 @@ pub fn write_report(dir: &Path) -> anyhow::Result<PathBuf> {
         None => "—",
     };
     row(
-        &mut html,
+        html,
         "quasi-static",
         &format!(
             "{verdict} (inertial number {}, KE/SE {})",
@@ -196,14 +140,72 @@ pub fn write_report(dir: &Path) -> anyhow::Result<PathBuf> {
         let _ = writeln!(html, "<tr><th>warning</th><td class=\"warn\">{}</td></tr>", text(w));
     }
     html.push_str("</table>\n");
+    thresholds(html, &s["thresholds"]);
+}
 
-    thresholds(&mut html, &s["thresholds"]);
-    images(&mut html, dir)?;
-    html.push_str("</body>\n</html>\n");
+/// A biaxial series: one row per confinement, linked to its own report, and the envelope fits.
+fn series(html: &mut String, s: &Value, runs: &[Value]) {
+    html.push_str(
+        "<h2>Tests</h2>\n<table>\n<tr><th>σ3 (MPa)</th><th>σ1 at peak (MPa)</th><th>cracks</th>\
+         <th>quasi-static</th><th>report</th></tr>\n",
+    );
+    for r in runs {
+        let dir = r["dir"].as_str().unwrap_or_default();
+        let link = format!("<a href=\"{0}/report.html\">{0}</a>", escape(dir));
+        let qs = match r["quasi_static_ok"].as_bool() {
+            Some(true) => "yes",
+            Some(false) => "NO",
+            None => "—",
+        };
+        let _ = writeln!(
+            html,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{qs}</td><td>{link}</td></tr>",
+            num(&r["sigma3_pa"], MPA),
+            num(&r["sigma1_peak_pa"], MPA),
+            text(&r["cracks"]["total"]),
+        );
+    }
+    html.push_str("</table>\n<h2>Strength envelope</h2>\n<table>\n");
+    let fit = &s["envelope_fit"];
+    let (mc, hb, eq) = (&fit["mohr_coulomb"], &fit["hoek_brown"], &fit["equivalent_mohr_coulomb"]);
+    let deg = |v: &Value| v.as_f64().map_or("—".into(), |r| format!("{:.2}", r.to_degrees()));
+    row(html, "Mohr-Coulomb c (MPa)", &num(&mc["cohesion"], MPA));
+    row(html, "Mohr-Coulomb φ (°)", &deg(&mc["phi"]));
+    row(html, "Mohr-Coulomb UCS (MPa)", &num(&mc["ucs"], MPA));
+    row(html, "Mohr-Coulomb R²", &num(&mc["r_squared"], 1.0));
+    row(html, "Hoek-Brown σci (MPa)", &num(&hb["sigma_ci"], MPA));
+    row(html, "Hoek-Brown mi", &num(&hb["mi"], 1.0));
+    row(html, "Hoek-Brown R²", &num(&hb["r_squared"], 1.0));
+    row(html, "equivalent Mohr-Coulomb c′ (MPa), σ3max = σci/4", &num(&eq["cohesion"], MPA));
+    row(html, "equivalent Mohr-Coulomb φ′ (°)", &deg(&eq["phi"]));
+    html.push_str("</table>\n");
+    for e in fit["errors"].as_array().into_iter().flatten() {
+        let _ = writeln!(html, "<p class=\"warn\">{}</p>", text(e));
+    }
+}
 
-    let path = dir.join("report.html");
-    write_atomic(&path, html.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
-    Ok(path)
+/// The run's input files (`DIR/inputs/*.toml`, copied there by `rockdem run`), verbatim.
+fn inputs(html: &mut String, dir: &Path) -> anyhow::Result<()> {
+    let folder = dir.join("inputs");
+    if !folder.is_dir() {
+        return Ok(());
+    }
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&folder)
+        .with_context(|| format!("listing {}", folder.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file())
+        .collect();
+    files.sort();
+    html.push_str("<h2>Inputs</h2>\n");
+    for f in files {
+        let body = std::fs::read_to_string(&f).with_context(|| format!("reading {}", f.display()))?;
+        let name = escape(&f.file_name().unwrap_or_default().to_string_lossy());
+        // The test file is short and says what was run; the material is long.
+        let open = if name == "test.toml" { " open" } else { "" };
+        let _ =
+            writeln!(html, "<details{open}><summary>{name}</summary><pre>{}</pre></details>", escape(&body));
+    }
+    Ok(())
 }
 
 fn thresholds(html: &mut String, th: &Value) {
@@ -212,7 +214,7 @@ fn thresholds(html: &mut String, th: &Value) {
         html.push_str("<p>No threshold analysis for this test.</p>\n");
         return;
     }
-    let x = th["columns"][0].as_str().unwrap_or("abscissa");
+    let x = crate::plots::axis(th["columns"][0].as_str().unwrap_or("abscissa"));
     let count = &th["count"];
     if count.is_null() {
         let _ = writeln!(html, "<p>Crack-count analysis: {}</p>", text(&th["count_error"]));
@@ -221,7 +223,7 @@ fn thresholds(html: &mut String, th: &Value) {
             html,
             "<h3>From the crack count</h3>\n<table>\n<tr><th></th><th>stress (MPa)</th><th>% of peak</th>\
              <th>{}</th></tr>",
-            escape(x)
+            escape(&x.label)
         );
         for (label, key) in [("CI", "ci"), ("CD", "cd")] {
             let t = &count[key];
@@ -233,7 +235,7 @@ fn thresholds(html: &mut String, th: &Value) {
                     "<tr><th>{label}</th><td>{}</td><td>{}</td><td>{}</td></tr>",
                     num(&t["stress"], MPA),
                     num(&t["percent_of_peak"], 1.0),
-                    t["abscissa"].as_f64().map_or("—".into(), |v| format!("{v:.4e}"))
+                    t["abscissa"].as_f64().map_or("—".into(), |v| crate::envelope::sig(v * x.scale))
                 );
             }
         }
@@ -283,24 +285,45 @@ fn strain_outcome(html: &mut String, name: &str, v: &Value) {
     }
 }
 
+/// The figures `rockdem run` draws, in reading order, with their captions; other PNGs of the
+/// folder follow in name order.
+const FIGURES: [(&str, &str); 6] = [
+    ("stress", "stress and cumulative cracks by mode, with CI, CD and the peak"),
+    (
+        "thresholds",
+        "threshold diagnostics: the segmented fit of the crack count and the 95 % bootstrap intervals of CI and CD",
+    ),
+    ("shear", "dilation and normal stress against shear displacement"),
+    ("specimen", "the final specimen: intact bonds, tensile cracks (red) and shear cracks (blue), walls"),
+    ("displacement", "the final specimen coloured by displacement"),
+    ("envelope", "strength envelope: the tests and the fitted criteria"),
+];
+
 fn images(html: &mut String, dir: &Path) -> anyhow::Result<()> {
     let mut pngs: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("listing {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file() && p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")))
         .collect();
-    pngs.sort();
+    let stem = |p: &PathBuf| p.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+    let rank = |p: &PathBuf| FIGURES.iter().position(|(s, _)| *s == stem(p)).unwrap_or(FIGURES.len());
+    pngs.sort_by_key(|p| (rank(p), stem(p)));
     if pngs.is_empty() {
         return Ok(());
     }
     html.push_str("<h2>Plots</h2>\n");
     for p in pngs {
         let bytes = std::fs::read(&p).with_context(|| format!("reading {}", p.display()))?;
-        let stem = escape(&p.file_stem().unwrap_or_default().to_string_lossy());
+        let name = stem(&p);
+        let caption = match FIGURES.iter().find(|(s, _)| *s == name) {
+            Some((_, c)) => format!("<b>{}</b>: {c}", escape(&name)),
+            None => format!("<b>{}</b>", escape(&name)),
+        };
         let data = base64::engine::general_purpose::STANDARD.encode(&bytes);
         let _ = writeln!(
             html,
-            "<figure><img alt=\"{stem}\" src=\"data:image/png;base64,{data}\"><figcaption>{stem}</figcaption></figure>"
+            "<figure><img alt=\"{}\" src=\"data:image/png;base64,{data}\"><figcaption>{caption}</figcaption></figure>",
+            escape(&name)
         );
     }
     Ok(())

@@ -139,10 +139,16 @@ fn run_file(args: &RunArgs, tf: &TestFile, material: Option<Material>) -> anyhow
     println!("{}", header(tf, &specimen, &args.out));
 
     let jobs = jobs_of(&tf.loading);
+    let mut inputs = vec![("test.toml", args.test.as_path())];
+    if let SpecimenSource::Genesis { material, .. } = &tf.specimen {
+        inputs.push(("material.toml", material.as_path()));
+    }
+    outputs::write_inputs(&args.out, &inputs)?;
     let mut results: Vec<(Outcome, Option<RateCheck>)> = Vec::new();
     for job in &jobs {
         let dir = args.out.join(&job.dir);
         let outcome = run_job(args, tf, job, &specimen, &dir)?;
+        outputs::write_inputs(&dir, &inputs)?;
         outputs::write(&dir, &outcome)?;
         results.push((outcome, None));
     }
@@ -151,6 +157,7 @@ fn run_file(args: &RunArgs, tf: &TestFile, material: Option<Material>) -> anyhow
         for ((full, check), job) in results.iter_mut().zip(jobs_of(&tf.loading.half_rate())) {
             let dir = half_dir.join(&job.dir);
             let half = run_job(args, tf, &job, &specimen, &dir)?;
+            outputs::write_inputs(&dir, &inputs)?;
             outputs::write(&dir, &half)?;
             let rc = RateCheck::new(full.summary.peak_strength_pa, half.summary.peak_strength_pa);
             let mut summary = outputs::summary_json(full)?;

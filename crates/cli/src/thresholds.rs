@@ -101,9 +101,9 @@ pub struct Thresholds {
 pub fn run(args: &ThresholdsArgs) -> anyhow::Result<()> {
     let t = compute(args)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&to_json(args, &t)?)?);
+        crate::stdout::print(&format!("{}\n", serde_json::to_string_pretty(&to_json(args, &t)?)?))?;
     } else {
-        print!("{}", format_table(args, &t));
+        crate::stdout::print(&format_table(args, &t))?;
     }
     Ok(())
 }

@@ -1,12 +1,16 @@
-//! The figures: a synthetic history and envelope render to a non-blank 1200×800 PNG and an SVG
-//! with the axis labels as text; a tiny specimen renders 1200 px wide with its cracks in red and
-//! blue.
+//! The figures: a synthetic history, count analysis and envelope render to a non-blank
+//! 1200×800 PNG and an SVG with the axis labels as text; a tiny specimen renders 1200 px wide
+//! with its cracks in red and blue, and coloured by displacement.
 mod common;
 
 use common::R;
 
 use glam::DVec2;
-use rockdem::plots::{PNG_SIZE, SPECIMEN_WIDTH, envelope_plot, shear_curves, specimen_plot, stress_curve};
+use rockdem::plots::{
+    CrackSegment, DiscColour, Mark, PNG_SIZE, SPECIMEN_WIDTH, envelope_plot, shear_curves, specimen_plot,
+    stress_curve, threshold_diagnostics,
+};
+use rockdem_analysis::count_thresholds::{CountOptions, count_thresholds};
 use rockdem_engine::contact::flat_joint::BreakMode;
 use rockdem_engine::{BondBreakEvent, BondKind, StepParams, World};
 use rockdem_lab::machines::record::History;
@@ -71,20 +75,31 @@ fn stress_curve_renders_png_and_svg() {
     }
     let dir = scratch("stress");
     let stem = dir.join("ucs.stress");
-    let marks = [("CI", 25e6), ("CD", 45e6), ("peak", 55e6)];
-    stress_curve(&h, "axial_strain", "deviator_stress_pa", "axial strain", &marks, &stem).unwrap();
+    let mark = |label, x, stress, percent_of_peak| Mark { label, x, stress, percent_of_peak };
+    let marks = [
+        mark("CI", 4e-4, 25e6, Some(45.0)),
+        mark("CD", 9e-4, 45e6, Some(82.0)),
+        mark("peak", 1.5e-3, 55e6, None),
+    ];
+    stress_curve(&h, "axial_strain", "deviator_stress_pa", &marks, &stem).unwrap();
     check_png(&dir.join("ucs.stress.png"));
     check_svg(
         &dir.join("ucs.stress.svg"),
-        &["axial strain", "deviator_stress_pa (MPa)", "cumulative cracks", "CD"],
+        &[
+            "axial strain",
+            "deviator stress (MPa)",
+            "cumulative cracks",
+            "CD 45.000 MPa (82 % of peak)",
+            "peak 55.000 MPa",
+        ],
     );
     // A history without crack columns, and a missing column.
     let mut bare = History::new(&["x", "s"]);
     bare.push(vec![0.0, 0.0]);
     bare.push(vec![1.0, 1e6]);
-    stress_curve(&bare, "x", "s", "x", &[], &dir.join("bare")).unwrap();
+    stress_curve(&bare, "x", "s", &[], &dir.join("bare")).unwrap();
     check_png(&dir.join("bare.png"));
-    assert!(stress_curve(&bare, "x", "nope", "x", &[], &dir.join("bad")).is_err());
+    assert!(stress_curve(&bare, "x", "nope", &[], &dir.join("bad")).is_err());
     std::fs::remove_dir_all(dir).unwrap();
 }
 
@@ -93,7 +108,7 @@ fn envelope_renders_png_and_svg() {
     let points = [(0.0, 60e6), (5e6, 85e6), (10e6, 105e6), (20e6, 140e6)];
     let fit: Vec<(f64, f64)> = (0..=25).map(|i| (i as f64 * 1e6, 62e6 + 4.0 * i as f64 * 1e6)).collect();
     let dir = scratch("envelope");
-    envelope_plot(&points, &[("Mohr-Coulomb", fit)], &dir.join("envelope")).unwrap();
+    envelope_plot(&points, &[("Mohr-Coulomb".to_string(), fit)], &dir.join("envelope")).unwrap();
     check_png(&dir.join("envelope.png"));
     check_svg(&dir.join("envelope.svg"), &["σ3 (MPa)", "σ1 (MPa)", "Mohr-Coulomb"]);
     std::fs::remove_dir_all(dir).unwrap();
@@ -138,10 +153,13 @@ fn is_blue(p: &[u8; 3]) -> bool {
 #[test]
 fn specimen_renders_discs_bonds_and_cracks() {
     let w = world();
-    let cracks =
-        [crack(BreakMode::Tension, DVec2::new(2.9 * R, R)), crack(BreakMode::Shear, DVec2::new(4.9 * R, R))];
+    let cracks: Vec<CrackSegment> =
+        [crack(BreakMode::Tension, DVec2::new(2.9 * R, R)), crack(BreakMode::Shear, DVec2::new(4.9 * R, R))]
+            .iter()
+            .map(CrackSegment::from)
+            .collect();
     let dir = scratch("specimen");
-    specimen_plot(&w, &cracks, &dir.join("specimen")).unwrap();
+    specimen_plot(&w, &cracks, DiscColour::Plain, &dir.join("specimen")).unwrap();
     let ((width, height), pixels) = decode_png(&dir.join("specimen.png"));
     assert_eq!(width, SPECIMEN_WIDTH);
     // A wide, short specimen: a short figure, within the height limits.
@@ -164,7 +182,7 @@ fn specimen_renders_discs_bonds_and_cracks() {
     );
 
     // Without cracks there is neither red nor blue.
-    specimen_plot(&w, &[], &dir.join("intact")).unwrap();
+    specimen_plot(&w, &[], DiscColour::Plain, &dir.join("intact")).unwrap();
     let ((width, _), pixels) = decode_png(&dir.join("intact.png"));
     assert_eq!(width, SPECIMEN_WIDTH);
     assert!(!pixels.iter().any(|p| is_red(p) || is_blue(p)));
@@ -176,7 +194,7 @@ fn specimen_renders_discs_bonds_and_cracks() {
     for i in 0..40 {
         tall.add_disc(DVec2::new(0.0, 2.0 * R * i as f64), R, 2500.0);
     }
-    specimen_plot(&tall, &[], &dir.join("tall")).unwrap();
+    specimen_plot(&tall, &[], DiscColour::Plain, &dir.join("tall")).unwrap();
     let ((width, height), _) = decode_png(&dir.join("tall.png"));
     assert_eq!(width, SPECIMEN_WIDTH);
     assert!(height <= 2400, "height {height}");
@@ -209,5 +227,52 @@ fn shear_curves_render_png_and_svg() {
     check_png(&dir.join("bare.png"));
     assert!(!std::fs::read_to_string(dir.join("bare.svg")).unwrap().contains("target"));
     assert!(shear_curves(&History::new(&cols[..2]), &dir.join("bad")).is_err());
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn displacement_colours_discs_from_dark_to_yellow() {
+    let mut w = world();
+    // Only the last disc has moved: it alone is drawn in the top colour of viridis.
+    let last = w.particles.disp.len() - 1;
+    w.particles.disp[last] = DVec2::new(3e-4, 4e-4);
+    let dir = scratch("displacement");
+    specimen_plot(&w, &[], DiscColour::Displacement, &dir.join("u")).unwrap();
+    let (_, pixels) = decode_png(&dir.join("u.png"));
+    let count = |c: [u8; 3]| pixels.iter().filter(|p| **p == c).count();
+    // Viridis at 0 is (68, 1, 84) and at 1 (254, 232, 37).
+    assert!(count([68, 1, 84]) > 500, "no unmoved discs drawn");
+    assert!(count([254, 232, 37]) > 500, "no moved disc drawn");
+    check_svg(&dir.join("u.svg"), &["|u| ≥ 0.500 mm", "|u| 0.000 mm"]);
+    assert!(!std::fs::read_to_string(dir.join("u.svg")).unwrap().contains("intact bonds"));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn threshold_diagnostics_draw_the_fit_and_the_intervals() {
+    // A count with a quiet start, a steady rise from x = 0.4 and a faster one from x = 0.8,
+    // with the stress rising to its peak at the last row.
+    let mut h = History::new(&["x", "cracks_total", "stress_pa"]);
+    for i in 0..=300 {
+        let x = i as f64 / 300.0;
+        let c = (200.0 * (x - 0.4).max(0.0) + 1200.0 * (x - 0.8).max(0.0)).floor();
+        h.push(vec![x, c, 1e6 * (1.0 + x)]);
+    }
+    let col = |n| h.column(n).unwrap();
+    let t = count_thresholds(&col("x"), &col("cracks_total"), &col("stress_pa"), &CountOptions::default())
+        .unwrap();
+    let (ci, cd) = (t.ci.as_ref().unwrap(), t.cd.as_ref().unwrap());
+    assert!((ci.abscissa - 0.4).abs() < 0.02 && (cd.abscissa - 0.8).abs() < 0.02, "{ci:?} {cd:?}");
+    let dir = scratch("thresholds");
+    threshold_diagnostics(&h, "x", "cracks_total", &t, &dir.join("thresholds")).unwrap();
+    check_png(&dir.join("thresholds.png"));
+    check_svg(
+        &dir.join("thresholds.svg"),
+        &["cracks total", "segmented fit, 3 segments", "95 % interval", "count up to the peak"],
+    );
+    let svg = std::fs::read_to_string(dir.join("thresholds.svg")).unwrap();
+    assert!(svg.contains(&format!("CI {:.3} MPa", ci.stress * 1e-6)), "no CI label");
+    assert!(svg.contains(&format!("CD {:.3} MPa", cd.stress * 1e-6)), "no CD label");
+    assert!(threshold_diagnostics(&h, "x", "nope", &t, &dir.join("bad")).is_err());
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -2,8 +2,8 @@
 //! reported with the file, the key and the value, and a tiny direct shear test runs end to
 //! end and leaves its four output files (and no temporaries).
 
-#[path = "support/tiny_shear.rs"]
-mod tiny_shear;
+#[path = "support/tiny_runs.rs"]
+mod tiny_runs;
 
 use rockdem::test_file::{self, Loading, SpecimenSource, Test, TestFileError};
 use rockdem_lab::shape::Shape;
@@ -211,7 +211,7 @@ fn files(dir: &Path) -> Vec<PathBuf> {
 #[test]
 fn a_tiny_direct_shear_test_runs_end_to_end() {
     let dir = scratch("shear");
-    let (out_dir, out) = tiny_shear::run_tiny_shear(&dir);
+    let (out_dir, out) = tiny_runs::run_tiny_shear(&dir);
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stdout}\n{stderr}");

@@ -7,14 +7,17 @@ use super::*;
 /// and `<out_stem>.svg`.
 pub fn envelope_plot(
     points: &[(f64, f64)],
-    lines: &[(&str, Vec<(f64, f64)>)],
+    lines: &[(String, Vec<(f64, f64)>)],
     out_stem: &Path,
 ) -> anyhow::Result<()> {
     let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
     let to_mpa = |p: &(f64, f64)| (p.0 / MPA, p.1 / MPA);
     let fig = EnvelopeFigure {
         points: points.iter().filter(finite).map(to_mpa).collect(),
-        lines: lines.iter().map(|(l, pts)| (*l, pts.iter().filter(finite).map(to_mpa).collect())).collect(),
+        lines: lines
+            .iter()
+            .map(|(l, pts)| (l.as_str(), pts.iter().filter(finite).map(to_mpa).collect()))
+            .collect(),
     };
     render(out_stem, |r| fig.draw(r), |r| fig.draw(r))
 }

@@ -10,16 +10,19 @@ mod envelope;
 mod shear;
 mod specimen;
 mod stress;
+mod thresholds;
 
 pub use envelope::envelope_plot;
 pub use shear::shear_curves;
-pub use specimen::{SPECIMEN_WIDTH, specimen_plot};
-pub use stress::stress_curve;
+pub use specimen::{CrackSegment, DiscColour, SPECIMEN_WIDTH, specimen_plot};
+pub use stress::{Mark, stress_curve};
+pub use thresholds::threshold_diagnostics;
 
 use anyhow::{Context, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use rockdem_engine::contact::flat_joint::BreakMode;
 use rockdem_engine::{BondBreakEvent, World};
 use rockdem_lab::atomic::write_atomic;
@@ -150,3 +153,28 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
     RGBColor(140, 86, 75),
 ];
+
+/// How a history column is shown on an axis: a readable label with its plot unit, and the
+/// factor from the column's SI unit to it.
+pub(crate) struct Axis {
+    pub(crate) label: String,
+    pub(crate) scale: f64,
+}
+
+/// The axis of a history column, from the unit in its name: `_pa` in MPa, `_m` in mm, any
+/// other name as a plain number (strains).
+pub(crate) fn axis(column: &str) -> Axis {
+    let words = |base: &str| base.replace('_', " ");
+    if let Some(base) = column.strip_suffix("_pa") {
+        Axis { label: format!("{} (MPa)", words(base)), scale: 1e-6 }
+    } else if let Some(base) = column.strip_suffix("_m") {
+        Axis { label: format!("{} (mm)", words(base)), scale: 1e3 }
+    } else {
+        Axis { label: words(column), scale: 1.0 }
+    }
+}
+
+/// The finite (x, y) pairs of two history columns, each scaled to its plot unit.
+fn scaled_pairs(x: &[f64], y: &[f64], sx: f64, sy: f64) -> Vec<(f64, f64)> {
+    x.iter().zip(y).map(|(&x, &y)| (x * sx, y * sy)).filter(|(x, y)| x.is_finite() && y.is_finite()).collect()
+}

@@ -44,9 +44,12 @@ impl ShearFigure {
             ("dilation (mm)", vec![("dilation", &self.dilation, BLUE)]),
             (
                 "normal stress (MPa)",
-                [("normal stress", self.stress.as_slice(), BLUE)]
+                // The target first, so the measured stress on top of it stays visible.
+                self.target
+                    .as_deref()
+                    .map(|t| ("target", t, RED))
                     .into_iter()
-                    .chain(self.target.as_deref().map(|t| ("target", t, RED)))
+                    .chain([("normal stress", self.stress.as_slice(), BLUE)])
                     .collect(),
             ),
         ];

@@ -24,33 +24,107 @@ type Segment = [(f64, f64); 2];
 /// Vertices of the polygon a disc is drawn as.
 const DISC_SIDES: usize = 24;
 
-/// The specimen: discs as grey circles, intact bonds (contacts whose law is bonded) as thin
-/// dark lines between the disc centres, `cracks` as segments of their length across their
-/// normal (red: tension, blue: shear), and the walls as thick black lines, at equal scale on
-/// both axes (mm). Writes `<out_stem>.png` ([`SPECIMEN_WIDTH`] wide) and `<out_stem>.svg`.
-pub fn specimen_plot(w: &World, cracks: &[BondBreakEvent], out_stem: &Path) -> anyhow::Result<()> {
+/// A crack as the specimen figure draws it: what a [`BondBreakEvent`] or a row of
+/// `cracks.csv` says of its place, orientation and mode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrackSegment {
+    /// Tension or shear.
+    pub mode: BreakMode,
+    /// Centre of the broken bond (m).
+    pub centre: [f64; 2],
+    /// Unit normal of the bond plane; the crack runs across it.
+    pub normal: [f64; 2],
+    /// Length of the broken bond (m).
+    pub length: f64,
+}
+
+impl From<&BondBreakEvent> for CrackSegment {
+    fn from(e: &BondBreakEvent) -> Self {
+        CrackSegment {
+            mode: e.mode,
+            centre: [e.position.x, e.position.y],
+            normal: [e.normal.x, e.normal.y],
+            length: e.length,
+        }
+    }
+}
+
+/// How the discs of the specimen figure are filled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DiscColour {
+    /// All light grey, so the cracks stand out.
+    Plain,
+    /// By the magnitude of each disc's displacement during the test (viridis, 0 to the
+    /// largest), which shows the failure mechanism: sliding blocks, a shear band.
+    Displacement,
+}
+
+/// The top of the displacement colour scale: the 99th percentile, so that a few grains
+/// thrown out of a broken specimen do not wash out the colours of everything else.
+fn colour_scale_top(u: &[f64]) -> f64 {
+    let mut v: Vec<f64> = u.iter().copied().filter(|v| v.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    v.get((0.99 * v.len().saturating_sub(1) as f64).round() as usize).copied().unwrap_or(0.0)
+}
+
+/// Legend swatches of the displacement scale.
+const SWATCHES: usize = 5;
+
+/// The specimen: discs as circles (filled by `colour`), intact bonds (contacts whose law is
+/// bonded) as thin dark lines between the disc centres (plain fill only), `cracks` as segments of their length
+/// across their normal (red: tension, blue: shear), and the walls (platens, shear box) as
+/// thick black lines, at equal scale on both axes (mm). Writes `<out_stem>.png`
+/// ([`SPECIMEN_WIDTH`] wide) and `<out_stem>.svg`.
+pub fn specimen_plot(
+    w: &World,
+    cracks: &[CrackSegment],
+    colour: DiscColour,
+    out_stem: &Path,
+) -> anyhow::Result<()> {
     const MM: f64 = 1e3;
     let p = &w.particles;
-    let discs: Vec<((f64, f64), f64)> = p
+    let u: Vec<f64> = p.disp.iter().map(|d| d.length() * MM).collect();
+    let u_max = colour_scale_top(&u);
+    let fill = |k: usize| match colour {
+        DiscColour::Plain => DISC_FILL,
+        DiscColour::Displacement if u[k].is_finite() => {
+            ViridisRGB.get_color_normalized(u[k], 0.0, u_max.max(f64::MIN_POSITIVE))
+        }
+        DiscColour::Displacement => DISC_FILL,
+    };
+    let discs: Vec<((f64, f64), f64, RGBColor)> = p
         .pos
         .iter()
         .zip(&p.radius)
-        .map(|(c, &r)| ((c.x * MM, c.y * MM), r * MM))
-        .filter(|((x, y), r)| x.is_finite() && y.is_finite() && r.is_finite())
+        .enumerate()
+        .map(|(k, (c, &r))| ((c.x * MM, c.y * MM), r * MM, fill(k)))
+        .filter(|((x, y), r, _)| x.is_finite() && y.is_finite() && r.is_finite())
         .collect();
+    let swatches = match colour {
+        DiscColour::Plain => Vec::new(),
+        DiscColour::Displacement => (0..SWATCHES)
+            .map(|k| {
+                let v = u_max * k as f64 / (SWATCHES - 1) as f64;
+                let at_least = if k == SWATCHES - 1 { "≥ " } else { "" };
+                let c = ViridisRGB.get_color_normalized(v, 0.0, u_max.max(f64::MIN_POSITIVE));
+                (format!("|u| {at_least}{v:.3} mm"), c)
+            })
+            .collect(),
+    };
+    // Over coloured discs the bond network hides the colours; the cracks stay.
     let bonds: Vec<Segment> = w
         .contacts()
         .iter()
-        .filter(|c| !c.is_wall() && c.law.is_bonded())
+        .filter(|c| colour == DiscColour::Plain && !c.is_wall() && c.law.is_bonded())
         .filter_map(|c| {
             let (a, b) = (p.pos.get(c.i as usize)?, p.pos.get(c.j as usize)?);
             Some([(a.x * MM, a.y * MM), (b.x * MM, b.y * MM)])
         })
         .collect();
-    let segment = |e: &BondBreakEvent| {
+    let segment = |e: &CrackSegment| {
         let half = 0.5 * e.length * MM;
-        let (tx, ty) = (-e.normal.y, e.normal.x);
-        let (cx, cy) = (e.position.x * MM, e.position.y * MM);
+        let (tx, ty) = (-e.normal[1], e.normal[0]);
+        let (cx, cy) = (e.centre[0] * MM, e.centre[1] * MM);
         [(cx - half * tx, cy - half * ty), (cx + half * tx, cy + half * ty)]
     };
     let finite = |s: &Segment| s.iter().all(|q| q.0.is_finite() && q.1.is_finite());
@@ -64,11 +138,11 @@ pub fn specimen_plot(w: &World, cracks: &[BondBreakEvent], out_stem: &Path) -> a
     // The bounding box of everything drawn, then a size and ranges at equal scale.
     let xs = discs
         .iter()
-        .flat_map(|((x, _), r)| [x - r, x + r])
+        .flat_map(|((x, _), r, _)| [x - r, x + r])
         .chain(walls.iter().chain(&tension).chain(&shear).flat_map(|s| [s[0].0, s[1].0]));
     let ys = discs
         .iter()
-        .flat_map(|((_, y), r)| [y - r, y + r])
+        .flat_map(|((_, y), r, _)| [y - r, y + r])
         .chain(walls.iter().chain(&tension).chain(&shear).flat_map(|s| [s[0].1, s[1].1]));
     let (x_range, y_range) = (padded_range(xs), padded_range(ys));
     let plot_w = (SPECIMEN_WIDTH - 2 * SPEC_MARGIN - SPEC_Y_LABELS) as f64;
@@ -84,6 +158,7 @@ pub fn specimen_plot(w: &World, cracks: &[BondBreakEvent], out_stem: &Path) -> a
     let scale = (dx / plot_w).max(dy / plot_h);
     let fig = SpecimenFigure {
         discs,
+        swatches,
         bonds,
         tension,
         shear,
@@ -96,8 +171,10 @@ pub fn specimen_plot(w: &World, cracks: &[BondBreakEvent], out_stem: &Path) -> a
 
 /// What [`specimen_plot`] draws, in mm.
 struct SpecimenFigure {
-    /// Centre and radius.
-    discs: Vec<((f64, f64), f64)>,
+    /// Centre, radius and fill.
+    discs: Vec<((f64, f64), f64, RGBColor)>,
+    /// Legend entries of the fill scale, when it means something.
+    swatches: Vec<(String, RGBColor)>,
     bonds: Vec<Segment>,
     tension: Vec<Segment>,
     shear: Vec<Segment>,
@@ -124,7 +201,7 @@ impl SpecimenFigure {
             .axis_desc_style((FONT, 22))
             .draw()
             .map_err(plot_err)?;
-        let outline = |&((x, y), r): &((f64, f64), f64)| -> Vec<(f64, f64)> {
+        let outline = |&((x, y), r, _): &((f64, f64), f64, RGBColor)| -> Vec<(f64, f64)> {
             (0..DISC_SIDES)
                 .map(|k| {
                     let a = std::f64::consts::TAU * k as f64 / DISC_SIDES as f64;
@@ -134,10 +211,18 @@ impl SpecimenFigure {
         };
         if !self.discs.is_empty() {
             chart
-                .draw_series(self.discs.iter().map(|d| Polygon::new(outline(d), DISC_FILL.filled())))
+                .draw_series(self.discs.iter().map(|d| Polygon::new(outline(d), d.2.filled())))
                 .map_err(plot_err)?
                 .label(format!("discs ({})", self.discs.len()))
                 .legend(|(x, y)| Circle::new((x + 10, y), 6, DISC_FILL.filled().stroke_width(1)));
+            for (label, c) in &self.swatches {
+                let style = c.filled();
+                chart
+                    .draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())
+                    .map_err(plot_err)?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 6, style));
+            }
             chart
                 .draw_series(self.discs.iter().map(|d| {
                     let mut pts = outline(d);

@@ -2,57 +2,57 @@
 
 use super::*;
 
-/// The first `x` at which the curve reaches `level`, interpolated between rows.
-fn first_crossing(xy: &[(f64, f64)], level: f64) -> Option<f64> {
-    let first = xy.first()?;
-    if first.1 >= level {
-        return Some(first.0);
-    }
-    xy.windows(2).find(|p| p[0].1 < level && p[1].1 >= level).map(|p| {
-        let t = (level - p[0].1) / (p[1].1 - p[0].1);
-        p[0].0 + t * (p[1].0 - p[0].0)
-    })
+/// A threshold drawn on the stress curve: a horizontal line at its stress and a vertical one
+/// at its abscissa, labelled with the stress and its percentage of the peak.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mark<'a> {
+    /// "CI", "CD", "peak".
+    pub label: &'a str,
+    /// Where the analysis placed it, in the SI unit of the abscissa column.
+    pub x: f64,
+    /// Its stress (Pa).
+    pub stress: f64,
+    /// Its stress as a percentage of the peak, shown when given.
+    pub percent_of_peak: Option<f64>,
 }
 
-/// The stress curve of a test: `stress_col` (Pa, plotted in MPa) against `x_col`, with the
-/// cumulative tensile and shear cracks (`cracks_tension`, `cracks_shear`, when the history
-/// has them) on a secondary axis, and each mark (label, stress in Pa: crack initiation, crack
-/// damage, peak) as a horizontal line at its stress and a vertical line where the curve first
-/// reaches it. Writes `<out_stem>.png` and `<out_stem>.svg`.
+/// The stress curve of a test: `stress_col` (Pa, plotted in MPa) against `x_col` (SI, plotted
+/// in the unit its name implies), with the cumulative tensile and shear cracks
+/// (`cracks_tension`, `cracks_shear`, when the history has them) on a secondary axis, and the
+/// `marks`. The marks sit at the analysis's abscissa, not where the curve first reaches their
+/// stress: on a curve with a pre-peak drop the two differ. Writes `<out_stem>.png` and
+/// `<out_stem>.svg`.
 pub fn stress_curve(
     h: &History,
     x_col: &str,
     stress_col: &str,
-    x_label: &str,
-    marks: &[(&str, f64)],
+    marks: &[Mark],
     out_stem: &Path,
 ) -> anyhow::Result<()> {
     let x = h.column(x_col).ok_or_else(|| anyhow!("the history has no column {x_col:?}"))?;
     let s = h.column(stress_col).ok_or_else(|| anyhow!("the history has no column {stress_col:?}"))?;
-    let xy: Vec<(f64, f64)> = x
-        .iter()
-        .zip(&s)
-        .map(|(&x, &s)| (x, s / MPA))
-        .filter(|(x, s)| x.is_finite() && s.is_finite())
-        .collect();
+    let (ax, ay) = (axis(x_col), axis(stress_col));
+    let xy = scaled_pairs(&x, &s, ax.scale, ay.scale);
     let cracks: Vec<(&str, Vec<(f64, f64)>)> =
         [("tensile cracks", "cracks_tension"), ("shear cracks", "cracks_shear")]
             .into_iter()
-            .filter_map(|(label, col)| {
-                let c = h.column(col)?;
-                let pts =
-                    x.iter().zip(&c).map(|(&x, &c)| (x, c)).filter(|(x, c)| x.is_finite() && c.is_finite());
-                Some((label, pts.collect()))
-            })
+            .filter_map(|(label, col)| Some((label, scaled_pairs(&x, &h.column(col)?, ax.scale, 1.0))))
             .collect();
-    let marks: Vec<(String, f64, Option<f64>)> = marks
+    let marks: Vec<(String, (f64, f64))> = marks
         .iter()
-        .filter(|(_, v)| v.is_finite())
-        .map(|&(label, v)| (label.to_string(), v / MPA, first_crossing(&xy, v / MPA)))
+        .filter(|m| m.x.is_finite() && m.stress.is_finite())
+        .map(|m| {
+            let level = m.stress * ay.scale;
+            let text = match m.percent_of_peak {
+                Some(p) => format!("{} {level:.3} MPa ({p:.0} % of peak)", m.label),
+                None => format!("{} {level:.3} MPa", m.label),
+            };
+            (text, (m.x * ax.scale, level))
+        })
         .collect();
 
     let x_range = padded_range(xy.iter().map(|p| p.0));
-    let y_range = padded_range(xy.iter().map(|p| p.1).chain(marks.iter().map(|m| m.1)).chain([0.0]));
+    let y_range = padded_range(xy.iter().map(|p| p.1).chain(marks.iter().map(|m| m.1.1)).chain([0.0]));
     let c_max = cracks.iter().flat_map(|(_, p)| p.iter().map(|q| q.1)).fold(0.0, f64::max);
     let fig = StressFigure {
         xy,
@@ -61,22 +61,22 @@ pub fn stress_curve(
         x_range,
         y_range,
         c_range: 0.0..(1.05 * c_max).max(1.0),
-        x_label,
-        y_label: format!("{stress_col} (MPa)"),
+        x_label: ax.label,
+        y_label: ay.label,
     };
     render(out_stem, |r| fig.draw(r), |r| fig.draw(r))
 }
 
-/// What [`stress_curve`] draws, in plot units (stress in MPa).
+/// What [`stress_curve`] draws, in plot units.
 struct StressFigure<'a> {
     xy: Vec<(f64, f64)>,
     cracks: Vec<(&'a str, Vec<(f64, f64)>)>,
-    /// Label, stress, the first `x` the curve reaches it.
-    marks: Vec<(String, f64, Option<f64>)>,
+    /// Label text and the mark's (x, stress).
+    marks: Vec<(String, (f64, f64))>,
     x_range: Range<f64>,
     y_range: Range<f64>,
     c_range: Range<f64>,
-    x_label: &'a str,
+    x_label: String,
     y_label: String,
 }
 
@@ -94,7 +94,7 @@ impl StressFigure<'_> {
             .set_secondary_coord(x_range.clone(), self.c_range.clone());
         chart
             .configure_mesh()
-            .x_desc(self.x_label)
+            .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
             .label_style((FONT, 18))
             .axis_desc_style((FONT, 22))
@@ -122,21 +122,25 @@ impl StressFigure<'_> {
                 .label(*label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(1)));
         }
-        for ((label, level, at), colour) in self.marks.iter().zip(PALETTE.iter().cycle()) {
+        for ((text, (at, level)), colour) in self.marks.iter().zip(PALETTE.iter().cycle()) {
             let style = colour.stroke_width(1);
+            let (at, level) = (*at, *level);
             chart
-                .draw_series(LineSeries::new([(x_range.start, *level), (x_range.end, *level)], style))
+                .draw_series(DashedLineSeries::new([(x_range.start, level), (at, level)], 8, 6, style))
                 .map_err(plot_err)?;
-            if let Some(at) = at {
-                chart
-                    .draw_series(LineSeries::new([(*at, y_range.start), (*at, *level)], style))
-                    .map_err(plot_err)?;
-            }
-            let text = format!("{label} = {level:.3} MPa");
-            let anchor = (at.unwrap_or(x_range.start), *level);
             chart
-                .draw_series([Text::new(text, anchor, (FONT, 18).into_font().color(colour))])
+                .draw_series(DashedLineSeries::new([(at, y_range.start), (at, level)], 8, 6, style))
                 .map_err(plot_err)?;
+            // The value goes in the legend, where labels cannot collide with the curve or
+            // each other; the point carries only its name.
+            chart
+                .draw_series([Circle::new((at, level), 5, colour.filled())])
+                .map_err(plot_err)?
+                .label(text.as_str())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, colour.filled()));
+            let tag = text.split(' ').next().unwrap_or_default().to_string();
+            let font = (FONT, 18).into_font().color(colour).pos(Pos::new(HPos::Right, VPos::Bottom));
+            chart.draw_series([Text::new(tag, (at, level), font)]).map_err(plot_err)?;
         }
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         Ok(())

@@ -1,0 +1,181 @@
+//! `rockdem plot DIR`: redraws every figure of a finished `rockdem run` from the files in its
+//! folder (`summary.json`, `history.csv`, `cracks.csv`, `final.rds`; `envelope.csv` for a
+//! biaxial series) and writes `report.html` again, so a user can restyle without rerunning.
+
+use crate::figures::{self, TestFigures};
+use crate::plots::CrackSegment;
+use crate::report::{check_dir, read_summary, write_report};
+use anyhow::{Context, anyhow, bail};
+use rockdem_analysis::count_thresholds::CountThresholds;
+use rockdem_analysis::envelope::{HoekBrown, MohrCoulomb};
+use rockdem_engine::contact::flat_joint::BreakMode;
+use rockdem_lab::machines::record::History;
+use rockdem_lab::specimen::Specimen;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `rockdem plot`.
+#[derive(clap::Args, Debug)]
+pub struct PlotArgs {
+    /// Output folder of a `rockdem run` (with `history.csv` and `summary.json`, or the
+    /// `envelope.csv` of a biaxial series).
+    pub dir: PathBuf,
+}
+
+/// Runs `rockdem plot`: the figures again, then the report.
+pub fn run(args: &PlotArgs) -> anyhow::Result<()> {
+    let report = plot(&args.dir)?;
+    println!("redrew the figures in {} and wrote {}", args.dir.display(), report.display());
+    Ok(())
+}
+
+/// Redraws the figures of the run in `dir` (and of each test of a series) and rewrites its
+/// report; returns the report's path.
+pub fn plot(dir: &Path) -> anyhow::Result<PathBuf> {
+    check_dir(dir)?;
+    let summary = read_summary(dir)?;
+    match summary["runs"].as_array() {
+        Some(runs) => plot_series(dir, &summary, runs)?,
+        None => plot_test(dir, &summary)?,
+    }
+    write_report(dir)
+}
+
+/// A biaxial series: each confinement's folder, then the envelope.
+fn plot_series(dir: &Path, summary: &Value, runs: &[Value]) -> anyhow::Result<()> {
+    for r in runs {
+        let sub = r["dir"]
+            .as_str()
+            .filter(|d| !d.is_empty())
+            .ok_or_else(|| anyhow!("{}: a run of `runs` has no `dir`", dir.join("summary.json").display()))?;
+        plot(&dir.join(sub))?;
+    }
+    let table = read_history(&dir.join("envelope.csv"))?;
+    let col = |name: &str| {
+        table
+            .column(name)
+            .ok_or_else(|| anyhow!("{}: no column `{name}`", dir.join("envelope.csv").display()))
+    };
+    let points: Vec<(f64, f64)> = col("sigma3_pa")?.into_iter().zip(col("sigma1_peak_pa")?).collect();
+    let fit = &summary["envelope_fit"];
+    let mc: Option<MohrCoulomb> = serde_json::from_value(fit["mohr_coulomb"].clone()).ok();
+    let hb: Option<HoekBrown> = serde_json::from_value(fit["hoek_brown"].clone()).ok();
+    figures::envelope_with(&points, mc.as_ref(), hb.as_ref(), &dir.join("envelope"))
+}
+
+/// One test: its history and threshold analysis, its final state and cracks when kept.
+fn plot_test(dir: &Path, summary: &Value) -> anyhow::Result<()> {
+    let history = read_history(&dir.join("history.csv"))?;
+    let th = &summary["thresholds"];
+    let cols: Vec<&str> =
+        th["columns"].as_array().map(|a| a.iter().filter_map(Value::as_str).collect()).unwrap_or_default();
+    let columns = match cols[..] {
+        [x, count, stress] => Some([x, count, stress]),
+        [] if th.is_null() => None,
+        _ => bail!("{}: `thresholds.columns` is not [x, count, stress]", dir.join("summary.json").display()),
+    };
+    let count: Option<CountThresholds> = if th["count"].is_null() {
+        None
+    } else {
+        let c = serde_json::from_value(th["count"].clone()).with_context(|| {
+            format!("{}: `thresholds.count` is malformed", dir.join("summary.json").display())
+        })?;
+        Some(c)
+    };
+    let rds = dir.join("final.rds");
+    let specimen = if rds.is_file() {
+        Some(Specimen::read(&rds).with_context(|| rds.display().to_string())?)
+    } else {
+        None
+    };
+    let cracks_path = dir.join("cracks.csv");
+    let cracks = if cracks_path.is_file() { read_cracks(&cracks_path)? } else { Vec::new() };
+    figures::draw(
+        dir,
+        &TestFigures {
+            test: summary["test"].as_str().unwrap_or_default(),
+            history: &history,
+            columns,
+            count: count.as_ref(),
+            world: specimen.as_ref().map(|s| &s.world),
+            cracks: &cracks,
+        },
+    )
+}
+
+/// Reads a CSV of numbers with a header row (`history.csv`, `envelope.csv`) into a
+/// [`History`]; empty cells become NaN.
+pub fn read_history(path: &Path) -> anyhow::Result<History> {
+    if !path.is_file() {
+        bail!("{}: missing", path.display());
+    }
+    let mut reader = csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    let columns: Vec<String> = reader
+        .headers()
+        .with_context(|| format!("{}: no header", path.display()))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut rows = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let record = record.with_context(|| format!("{}: row {}", path.display(), i + 2))?;
+        let row = record
+            .iter()
+            .zip(&columns)
+            .map(|(v, name)| {
+                let v = v.trim();
+                if v.is_empty() {
+                    Ok(f64::NAN)
+                } else {
+                    v.parse::<f64>().map_err(|_| {
+                        anyhow!("{}: row {}, column `{name}`: `{v}` is not a number", path.display(), i + 2)
+                    })
+                }
+            })
+            .collect::<anyhow::Result<Vec<f64>>>()?;
+        rows.push(row);
+    }
+    Ok(History { columns, rows })
+}
+
+/// Reads the cracks of a `cracks.csv` back for the specimen figures.
+pub fn read_cracks(path: &Path) -> anyhow::Result<Vec<CrackSegment>> {
+    let mut reader = csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    let headers = reader.headers().with_context(|| format!("{}: no header", path.display()))?.clone();
+    let index = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| anyhow!("{}: no column `{name}`", path.display()))
+    };
+    let [x, y, mode, nx, ny, len] = ["x_m", "y_m", "mode", "normal_x", "normal_y", "length_m"].map(index);
+    let (x, y, mode, nx, ny, len) = (x?, y?, mode?, nx?, ny?, len?);
+    let mut cracks = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let row = i + 2;
+        let record = record.with_context(|| format!("{}: row {row}", path.display()))?;
+        let cell = |k: usize| record.get(k).unwrap_or("").trim();
+        let num = |k: usize| -> anyhow::Result<f64> {
+            cell(k).parse::<f64>().map_err(|_| {
+                anyhow!(
+                    "{}: row {row}, column `{}`: `{}` is not a number",
+                    path.display(),
+                    &headers[k],
+                    cell(k)
+                )
+            })
+        };
+        let mode = match cell(mode) {
+            "tension" => BreakMode::Tension,
+            "shear" => BreakMode::Shear,
+            other => bail!("{}: row {row}, column `mode`: `{other}` is not tension or shear", path.display()),
+        };
+        cracks.push(CrackSegment {
+            mode,
+            centre: [num(x)?, num(y)?],
+            normal: [num(nx)?, num(ny)?],
+            length: num(len)?,
+        });
+    }
+    Ok(cracks)
+}
