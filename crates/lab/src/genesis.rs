@@ -59,11 +59,29 @@ pub fn genesis(material: &Material, shape: Shape, seed: u64) -> Result<Specimen,
 }
 
 /// Steps 1–3: the cloud, the iso-state and grain scaling to the material pressure.
+///
+/// The scale-back after grain scaling grows the vessel by a few per cent, and carving the
+/// shape out of it would leave rough cut faces: on a UCS specimen the platens then first meet
+/// a few proud grains, which break bonds at a fraction of the strength and split off end
+/// columns (measured: a 26.5 × 62.5 mm synthetic-rock specimen failed at 1.2 MPa instead of
+/// about 6 MPa). So a shape with straight faces is packed a second time, in the box that grows
+/// back to the shape's own: its faces are then the vessel walls, flat as in fistPkg, and
+/// within a fraction of a grain of the size asked for. A disc is carved in any case.
 pub fn pack(material: &Material, shape: Shape, seed: u64) -> Result<Vessel, EngineError> {
     material.validate()?;
     shape.validate()?;
+    let nominal = shape.vessel();
+    let first = pack_in(material, nominal, seed)?;
+    if matches!(shape, Shape::Disc { .. }) {
+        return Ok(first);
+    }
+    let grown = first.rect.max - first.rect.min;
+    pack_in(material, nominal * nominal / grown, seed)
+}
+
+/// [`pack`] in a vessel of `size`.
+fn pack_in(material: &Material, size: DVec2, seed: u64) -> Result<Vessel, EngineError> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    let size = shape.vessel();
     let rect = Rect { min: -0.5 * size, max: 0.5 * size };
     let mut world = cloud(material, rect, &mut rng)?;
     let cloud_particles = world.particles.len();

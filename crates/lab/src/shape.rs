@@ -74,14 +74,12 @@ impl Shape {
     }
 
     /// Whether carving keeps a grain centred at `x`: fistPkg keeps grains whose centres lie
-    /// inside the shape.
+    /// inside the shape. Only a disc is carved; a straight-faced shape is its packed vessel,
+    /// whose walls made its faces flat (see [`crate::genesis::pack`]), and keeps every grain.
     pub fn keeps(&self, x: DVec2) -> bool {
         match *self {
             Shape::Disc { diameter } => x.length() <= 0.5 * diameter,
-            _ => {
-                let half = 0.5 * self.vessel();
-                x.x.abs() <= half.x && x.y.abs() <= half.y
-            }
+            _ => true,
         }
     }
 
