@@ -4,6 +4,7 @@
 pub mod atomic;
 pub mod bench;
 pub mod bonding;
+pub mod calibration;
 mod check;
 pub mod genesis;
 pub mod machines;

@@ -1,0 +1,497 @@
+//! The calibration driver: the practitioners' staged start, then a joint Nelder-Mead
+//! refinement of all targets, with every test cached in the journal.
+//!
+//! Staged start (brief §7.4; domain notes): tension (σc → tensile strength), elasticity
+//! (E* → E, κ* → ν), compressive strength (c → UCS), friction (φb → the most confined peak).
+//! Each stage moves only its parameters, by a secant step in log space on its own targets,
+//! and runs only the tests those targets need, so it is cheap. The couplings it ignores (σc
+//! also raises the UCS, c the confined peaks) are left to the refinement, which minimises the
+//! weighted mean squared relative error of all targets with Nelder-Mead (argmin) in
+//! normalised log coordinates: derivative-free, as a DEM objective is noisy at the scale of a
+//! finite-difference step, and frugal in evaluations once started near the optimum.
+//!
+//! Everything is deterministic: the specimens are fixed by their seeds (common random
+//! numbers, so two parameter sets are compared on the same packings) and Nelder-Mead has no
+//! randomness. A resumed calibration therefore replays the same path, answering every test
+//! from the journal, and continues where the killed one stopped.
+
+use super::journal::{Entry, EvaluationRecord, Journal, JournalError, TestRecord, same};
+use super::parameter::Parameter;
+use super::target::{Property, Target, TestId};
+use super::virtual_lab::TestResult;
+use argmin::core::{CostFunction, Executor};
+use argmin::solver::neldermead::NelderMead;
+use rockdem_analysis::envelope;
+use std::cell::RefCell;
+use std::time::Instant;
+
+/// A parameter the calibration varies, within its bounds.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Varied {
+    /// Which parameter.
+    pub parameter: Parameter,
+    /// Lower bound (SI), > 0.
+    pub lower: f64,
+    /// Upper bound (SI), > `lower`.
+    pub upper: f64,
+    /// Starting value (SI), within the bounds.
+    pub start: f64,
+}
+
+/// When to stop.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Budget {
+    /// Most evaluations.
+    pub evaluations: usize,
+    /// Most wall-clock seconds, summed over resumed sessions.
+    pub wall_clock_s: Option<f64>,
+}
+
+/// Everything the driver needs besides the tests themselves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// The varied parameters.
+    pub varied: Vec<Varied>,
+    /// The targets.
+    pub targets: Vec<Target>,
+    /// The confinements of the envelope targets (c, φ, σci, mi), Pa.
+    pub envelope_sigma3: Vec<f64>,
+    /// Specimen seeds; each test runs once per seed and the results are averaged.
+    pub seeds: Vec<u64>,
+    /// The budget.
+    pub budget: Budget,
+    /// Most evaluations per stage of the staged start.
+    pub stage_iterations: usize,
+    /// A stage ends once each of its targets is within this relative error.
+    pub stage_tolerance: f64,
+}
+
+/// Runs virtual tests for a parameter set: the driver's only access to the model, so that a
+/// cheap analytic stand-in can test it.
+pub trait Lab {
+    /// Runs each `(test, seed)` job at parameter values `x` (in the order of
+    /// [`Problem::varied`]) and returns the results in job order.
+    fn run(&self, x: &[f64], jobs: &[(TestId, u64)]) -> Result<Vec<TestResult>, String>;
+}
+
+/// Why the calibration ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Stop {
+    /// Nelder-Mead's simplex collapsed: converged.
+    Converged,
+    /// The evaluation budget was used up.
+    Evaluations,
+    /// The wall-clock budget was used up.
+    WallClock,
+}
+
+/// The result: the best complete evaluation and how the run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Calibrated {
+    /// The complete evaluation with the lowest objective.
+    pub best: EvaluationRecord,
+    /// Every evaluation, in order (the convergence history).
+    pub history: Vec<EvaluationRecord>,
+    /// Why it stopped.
+    pub stop: Stop,
+}
+
+/// Errors of a calibration.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrationError {
+    /// A virtual test failed.
+    #[error("a virtual test failed at {x:?}: {why}")]
+    Lab {
+        /// The parameter values.
+        x: Vec<f64>,
+        /// What the test said.
+        why: String,
+    },
+    /// The journal could not be read or written.
+    #[error(transparent)]
+    Journal(#[from] JournalError),
+    /// `--resume` on a journal that another calibration wrote.
+    #[error(
+        "the journal does not belong to this calibration: its evaluation {index} was at {journal:?}, \
+         this calibration asks for {now:?} (start a new output folder, or resume with the file that wrote it)"
+    )]
+    Mismatch {
+        /// The evaluation.
+        index: usize,
+        /// Its parameters in the journal.
+        journal: Vec<f64>,
+        /// Its parameters now.
+        now: Vec<f64>,
+    },
+    /// The budget ended before any evaluation measured every target.
+    #[error("the budget ended before one evaluation measured every target: raise the budget")]
+    NothingComplete,
+}
+
+/// An evaluation refused or failed: the budget, or an error.
+enum Halt {
+    Budget(Stop),
+    Failed(CalibrationError),
+}
+
+impl From<CalibrationError> for Halt {
+    fn from(e: CalibrationError) -> Self {
+        Halt::Failed(e)
+    }
+}
+
+impl From<JournalError> for Halt {
+    fn from(e: JournalError) -> Self {
+        Halt::Failed(e.into())
+    }
+}
+
+/// Runs the calibration, appending to `journal`, which may hold a killed run's entries to
+/// replay (`--resume`); `observe` sees each evaluation as it completes (replayed ones too).
+pub fn calibrate(
+    problem: &Problem,
+    lab: &dyn Lab,
+    journal: &mut Journal,
+    observe: &mut dyn FnMut(&EvaluationRecord),
+) -> Result<Calibrated, CalibrationError> {
+    let replay: Vec<EvaluationRecord> = journal.evaluations().cloned().collect();
+    let offset = replay.last().map_or(0.0, |r| r.elapsed_s);
+    let started = Instant::now();
+    let mut s = Session { problem, lab, journal, replay, offset, started, history: Vec::new(), observe };
+    let stop = match s.run() {
+        Ok(stop) => stop,
+        Err(Halt::Budget(stop)) => stop,
+        Err(Halt::Failed(e)) => return Err(e),
+    };
+    let best = s
+        .history
+        .iter()
+        .filter(|r| r.complete)
+        .min_by(|a, b| a.objective.total_cmp(&b.objective))
+        .cloned()
+        .ok_or(CalibrationError::NothingComplete)?;
+    Ok(Calibrated { best, history: s.history, stop })
+}
+
+struct Session<'a> {
+    problem: &'a Problem,
+    lab: &'a dyn Lab,
+    journal: &'a mut Journal,
+    replay: Vec<EvaluationRecord>,
+    offset: f64,
+    started: Instant,
+    history: Vec<EvaluationRecord>,
+    observe: &'a mut dyn FnMut(&EvaluationRecord),
+}
+
+impl Session<'_> {
+    fn run(&mut self) -> Result<Stop, Halt> {
+        let mut x: Vec<f64> = self.problem.varied.iter().map(|v| v.start).collect();
+        for (stage, pairs) in stages(self.problem) {
+            x = self.stage(stage, &pairs, x)?;
+        }
+        self.refine(x)
+    }
+
+    /// The targets measured by the tests that `targets` need.
+    fn measured_with(&self, targets: &[usize]) -> Vec<usize> {
+        let p = self.problem;
+        let tests: Vec<TestId> =
+            targets.iter().flat_map(|&k| p.targets[k].property.tests(&p.envelope_sigma3)).collect();
+        (0..p.targets.len())
+            .filter(|&k| p.targets[k].property.tests(&p.envelope_sigma3).iter().all(|t| tests.contains(t)))
+            .collect()
+    }
+
+    /// One stage of the staged start: secant steps in log space, each parameter on its own
+    /// target, until all are within the tolerance or the stage's evaluations are used.
+    fn stage(&mut self, name: &str, pairs: &[(usize, usize)], mut x: Vec<f64>) -> Result<Vec<f64>, Halt> {
+        let own: Vec<usize> = pairs.iter().map(|&(_, t)| t).collect();
+        let measured = self.measured_with(&own);
+        let mut previous: Vec<Option<(f64, f64)>> = vec![None; pairs.len()];
+        for _ in 0..self.problem.stage_iterations {
+            let r = self.evaluate(name, &x, &measured)?;
+            let mut done = true;
+            let mut next = x.clone();
+            for (j, &(i, t)) in pairs.iter().enumerate() {
+                let target = self.problem.targets[t].value;
+                let Some(a) = r.achieved[t].filter(|a| *a > 0.0) else { continue };
+                if ((a - target) / target).abs() > self.problem.stage_tolerance {
+                    done = false;
+                }
+                let (lx, la) = (x[i].ln(), a.ln());
+                let slope = match previous[j] {
+                    Some((px, pa)) if (lx - px).abs() > 1e-9 && (la - pa) / (lx - px) > 0.05 => {
+                        ((la - pa) / (lx - px)).min(10.0)
+                    }
+                    _ => initial_slope(self.problem.varied[i].parameter),
+                };
+                previous[j] = Some((lx, la));
+                let step = ((target.ln() - la) / slope).clamp(-MAX_STEP, MAX_STEP);
+                let v = &self.problem.varied[i];
+                next[i] = (lx + step).exp().clamp(v.lower, v.upper);
+            }
+            if done {
+                break;
+            }
+            x = next;
+        }
+        Ok(x)
+    }
+
+    /// The joint refinement from `x`.
+    fn refine(&mut self, x: Vec<f64>) -> Result<Stop, Halt> {
+        let all: Vec<usize> = (0..self.problem.targets.len()).collect();
+        let varied = self.problem.varied.clone();
+        let u0: Vec<f64> = varied.iter().zip(&x).map(|(v, &x)| to_unit(v, x)).collect();
+        let mut simplex = vec![u0.clone()];
+        for (i, v) in varied.iter().enumerate() {
+            let delta = SIMPLEX_STEP.ln() / (v.upper / v.lower).ln();
+            let mut u = u0.clone();
+            u[i] = if u[i] + delta <= 1.0 { u[i] + delta } else { u[i] - delta };
+            simplex.push(u);
+        }
+        let halt = RefCell::new(None);
+        // Each iteration costs at least one evaluation, so the budget ends it first.
+        let iterations = self.problem.budget.evaluations as u64 + 1;
+        let result = {
+            let cost = Cost { session: RefCell::new(self), all, varied, halt: &halt };
+            let solver = NelderMead::new(simplex).with_sd_tolerance(SD_TOLERANCE).expect("a valid simplex");
+            Executor::new(cost, solver).configure(|c| c.max_iters(iterations)).run().map(|_| ())
+        };
+        match (result, halt.into_inner()) {
+            (_, Some(halt)) => Err(halt),
+            (Ok(_), None) => Ok(Stop::Converged),
+            (Err(e), None) => Err(Halt::Failed(CalibrationError::Lab { x: Vec::new(), why: e.to_string() })),
+        }
+    }
+
+    /// Evaluates the targets `which` at `x`: runs the tests not yet in the journal, records
+    /// them, and records the evaluation (or checks it against the journal when replaying).
+    fn evaluate(&mut self, stage: &str, x: &[f64], which: &[usize]) -> Result<EvaluationRecord, Halt> {
+        let p = self.problem;
+        let index = self.history.len();
+        let replaying = index < self.replay.len();
+        if !replaying {
+            if index >= p.budget.evaluations {
+                return Err(Halt::Budget(Stop::Evaluations));
+            }
+            if p.budget.wall_clock_s.is_some_and(|limit| self.elapsed() >= limit) {
+                return Err(Halt::Budget(Stop::WallClock));
+            }
+        }
+        let mut tests: Vec<TestId> = Vec::new();
+        for &k in which {
+            for t in p.targets[k].property.tests(&p.envelope_sigma3) {
+                if !tests.contains(&t) {
+                    tests.push(t);
+                }
+            }
+        }
+        let jobs: Vec<(TestId, u64)> =
+            tests.iter().flat_map(|&t| p.seeds.iter().map(move |&s| (t, s))).collect();
+        let missing: Vec<(TestId, u64)> =
+            jobs.iter().copied().filter(|&(t, s)| self.journal.find_test(x, t, s).is_none()).collect();
+        if !missing.is_empty() {
+            let results =
+                self.lab.run(x, &missing).map_err(|why| CalibrationError::Lab { x: x.to_vec(), why })?;
+            for (&(test, seed), result) in missing.iter().zip(results) {
+                self.journal.append(Entry::Test(TestRecord { x: x.to_vec(), test, seed, result }))?;
+            }
+        }
+        let result = |t: TestId, s: u64| self.journal.find_test(x, t, s).expect("run above");
+        let mut achieved = vec![None; p.targets.len()];
+        let mut spread = vec![None; p.targets.len()];
+        for &k in which {
+            let values: Vec<f64> = p
+                .seeds
+                .iter()
+                .filter_map(|&s| property(&p.targets[k].property, &p.envelope_sigma3, |t| result(t, s)))
+                .collect();
+            if values.len() == p.seeds.len() {
+                let (m, sd) = mean_sd(&values);
+                achieved[k] = Some(m);
+                spread[k] = Some(sd);
+            }
+        }
+        let objective = objective(&p.targets, &achieved);
+        let record = EvaluationRecord {
+            index,
+            stage: stage.to_string(),
+            x: x.to_vec(),
+            complete: achieved.iter().all(Option::is_some),
+            achieved,
+            spread,
+            objective,
+            elapsed_s: if replaying { self.replay[index].elapsed_s } else { self.elapsed() },
+        };
+        if replaying {
+            if !same(&self.replay[index].x, x) {
+                return Err(Halt::Failed(CalibrationError::Mismatch {
+                    index,
+                    journal: self.replay[index].x.clone(),
+                    now: x.to_vec(),
+                }));
+            }
+        } else {
+            self.journal.append(Entry::Evaluation(record.clone()))?;
+        }
+        (self.observe)(&record);
+        self.history.push(record.clone());
+        Ok(record)
+    }
+
+    fn elapsed(&self) -> f64 {
+        self.offset + self.started.elapsed().as_secs_f64()
+    }
+}
+
+/// Largest change of a parameter in one secant step (a factor of 2).
+const MAX_STEP: f64 = std::f64::consts::LN_2;
+/// The initial simplex moves each parameter by this factor from the staged start.
+const SIMPLEX_STEP: f64 = 1.05;
+/// Nelder-Mead stops when the objective values of the simplex have this standard deviation.
+const SD_TOLERANCE: f64 = 1e-7;
+
+/// The expected d ln(property)/d ln(parameter) before two points measure it: strengths and
+/// moduli scale about linearly with their micro-parameter; ν and the confined peak respond
+/// more weakly to κ* and φb.
+fn initial_slope(p: Parameter) -> f64 {
+    match p {
+        Parameter::FlatJointStiffnessRatio | Parameter::LinearStiffnessRatio => 0.5,
+        Parameter::FrictionAngle | Parameter::FlatJointFriction | Parameter::LinearFriction => 0.5,
+        _ => 1.0,
+    }
+}
+
+/// The stages of the staged start, in the practitioners' order: each a name and its
+/// (varied-parameter index, target index) pairs, for the pairs this problem has.
+fn stages(p: &Problem) -> Vec<(&'static str, Vec<(usize, usize)>)> {
+    let param = |q: Parameter| p.varied.iter().position(|v| v.parameter == q);
+    let target = |f: &dyn Fn(&Property) -> bool| p.targets.iter().position(|t| f(&t.property));
+    let top_peak = p
+        .targets
+        .iter()
+        .enumerate()
+        .filter_map(|(k, t)| match t.property {
+            Property::Peak { sigma3 } if sigma3 > 0.0 => Some((k, sigma3)),
+            _ => None,
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)
+        .or_else(|| target(&|q| matches!(q, Property::FrictionAngle | Property::Mi)));
+    let friction = param(Parameter::FrictionAngle).or_else(|| param(Parameter::FlatJointFriction));
+    let ucs = target(&|q| matches!(q, Property::Ucs | Property::Peak { sigma3: 0.0 }));
+    let tension = target(&|q| matches!(q, Property::BrazilianStrength))
+        .or_else(|| target(&|q| *q == Property::DirectTensionStrength));
+    let candidates = [
+        ("tension", vec![(param(Parameter::TensileStrength), tension)]),
+        (
+            "elasticity",
+            vec![
+                (param(Parameter::FlatJointModulus), target(&|q| *q == Property::YoungsModulus)),
+                (param(Parameter::FlatJointStiffnessRatio), target(&|q| *q == Property::PoissonsRatio)),
+            ],
+        ),
+        ("compression", vec![(param(Parameter::Cohesion), ucs)]),
+        ("friction", vec![(friction, top_peak)]),
+    ];
+    candidates
+        .into_iter()
+        .map(|(name, pairs)| {
+            (name, pairs.into_iter().filter_map(|(i, t)| Some((i?, t?))).collect::<Vec<_>>())
+        })
+        .filter(|(_, pairs)| !pairs.is_empty())
+        .collect()
+}
+
+/// A property from the test results of one seed; `None` when a test gave no value.
+fn property(p: &Property, sigma3: &[f64], result: impl Fn(TestId) -> TestResult) -> Option<f64> {
+    let ucs = || result(TestId::Compression { sigma3: 0.0 });
+    match *p {
+        Property::Ucs => Some(ucs().peak),
+        Property::YoungsModulus => ucs().youngs_modulus,
+        Property::PoissonsRatio => ucs().poissons_ratio,
+        Property::BrazilianStrength => Some(result(TestId::Brazilian).peak),
+        Property::DirectTensionStrength => Some(result(TestId::DirectTension).peak),
+        Property::Peak { sigma3 } => Some(result(TestId::Compression { sigma3 }).peak),
+        Property::Cohesion | Property::FrictionAngle | Property::SigmaCi | Property::Mi => {
+            let s1: Vec<f64> =
+                sigma3.iter().map(|&s| result(TestId::Compression { sigma3: s }).peak).collect();
+            match p {
+                Property::Cohesion => envelope::mohr_coulomb(sigma3, &s1).ok().map(|m| m.cohesion),
+                Property::FrictionAngle => envelope::mohr_coulomb(sigma3, &s1).ok().map(|m| m.phi),
+                Property::SigmaCi => envelope::hoek_brown(sigma3, &s1).ok().map(|h| h.sigma_ci),
+                _ => envelope::hoek_brown(sigma3, &s1).ok().map(|h| h.mi),
+            }
+        }
+    }
+    .filter(|v| v.is_finite())
+}
+
+/// Mean and sample standard deviation (0 for one value).
+fn mean_sd(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = if v.len() > 1 { v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    (m, var.sqrt())
+}
+
+/// Weighted mean squared relative error of the measured targets (0 when none is).
+pub fn objective(targets: &[Target], achieved: &[Option<f64>]) -> f64 {
+    let (mut sum, mut weights) = (0.0, 0.0);
+    for (t, a) in targets.iter().zip(achieved) {
+        if let Some(a) = a {
+            sum += t.weight * ((a - t.value) / t.value).powi(2);
+            weights += t.weight;
+        }
+    }
+    if weights > 0.0 { sum / weights } else { 0.0 }
+}
+
+/// A parameter value as a coordinate in [0, 1], logarithmic between the bounds.
+fn to_unit(v: &Varied, x: f64) -> f64 {
+    (x / v.lower).ln() / (v.upper / v.lower).ln()
+}
+
+/// Nelder-Mead's view of the calibration: the objective of all targets at a point of the
+/// unit cube, with a quadratic penalty outside it (where the parameters are held at the
+/// bounds), so the simplex is drawn back inside.
+struct Cost<'s, 'a> {
+    session: RefCell<&'s mut Session<'a>>,
+    all: Vec<usize>,
+    varied: Vec<Varied>,
+    halt: &'s RefCell<Option<Halt>>,
+}
+
+impl CostFunction for Cost<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, u: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        // Once halted, every point is infinitely bad and costs nothing, and Nelder-Mead runs
+        // out its few remaining iterations (argmin cannot be stopped from inside the cost,
+        // and panics on an error while it builds the simplex).
+        if self.halt.borrow().is_some() {
+            return Ok(f64::INFINITY);
+        }
+        let mut penalty = 0.0;
+        let x: Vec<f64> = self
+            .varied
+            .iter()
+            .zip(u)
+            .map(|(v, &u)| {
+                let c = u.clamp(0.0, 1.0);
+                penalty += (u - c).powi(2);
+                v.lower * (v.upper / v.lower).powf(c)
+            })
+            .collect();
+        match self.session.borrow_mut().evaluate("refinement", &x, &self.all) {
+            Ok(r) => Ok(r.objective + penalty),
+            Err(h) => {
+                *self.halt.borrow_mut() = Some(h);
+                Ok(f64::INFINITY)
+            }
+        }
+    }
+}
