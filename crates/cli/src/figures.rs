@@ -69,7 +69,7 @@ pub fn draw(dir: &Path, f: &TestFigures) -> anyhow::Result<()> {
 
 /// Points of the fitted criteria for the envelope figure: from σ3 = 0 to 15 % past the
 /// largest σ3 tested (Pa).
-fn criterion_lines(
+pub(crate) fn criterion_lines(
     points: &[(f64, f64)],
     mc: Option<&MohrCoulomb>,
     hb: Option<&HoekBrown>,
@@ -113,7 +113,7 @@ pub fn envelope_with(
     hb: Option<&HoekBrown>,
     out_stem: &Path,
 ) -> anyhow::Result<()> {
-    plots::envelope_plot(points, &criterion_lines(points, mc, hb), out_stem)
+    plots::envelope_plot(points, &[], &criterion_lines(points, mc, hb), out_stem)
 }
 
 /// [`envelope_with`] the Mohr-Coulomb and Hoek-Brown fits of `points`, each drawn when it can

@@ -2,10 +2,12 @@
 //! can be tested (and reused by other front ends) without running the binary.
 
 pub mod bench;
+pub mod calibration_report;
 pub mod envelope;
 pub mod figures;
 pub mod genesis;
 pub mod material_file;
+pub mod material_writer;
 pub mod outputs;
 pub mod plots;
 pub mod progress;

@@ -63,7 +63,7 @@ fn row(html: &mut String, key: &str, value: &str) {
     let _ = writeln!(html, "<tr><th>{}</th><td>{value}</td></tr>", escape(key));
 }
 
-const STYLE: &str = "body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;color:#222}\
+pub(crate) const STYLE: &str = "body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;color:#222}\
 table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #ccc;padding:.3em .6em;text-align:left}\
 th{background:#f4f4f4}figure{margin:1.5em 0}img{max-width:100%;border:1px solid #ddd}\
 figcaption{font-style:italic;color:#555}.warn{color:#a40}";
@@ -299,7 +299,7 @@ const FIGURES: [(&str, &str); 6] = [
     ("envelope", "strength envelope: the tests and the fitted criteria"),
 ];
 
-fn images(html: &mut String, dir: &Path) -> anyhow::Result<()> {
+pub(crate) fn images(html: &mut String, dir: &Path) -> anyhow::Result<()> {
     let mut pngs: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("listing {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))

@@ -108,9 +108,14 @@ fn envelope_renders_png_and_svg() {
     let points = [(0.0, 60e6), (5e6, 85e6), (10e6, 105e6), (20e6, 140e6)];
     let fit: Vec<(f64, f64)> = (0..=25).map(|i| (i as f64 * 1e6, 62e6 + 4.0 * i as f64 * 1e6)).collect();
     let dir = scratch("envelope");
-    envelope_plot(&points, &[("Mohr-Coulomb".to_string(), fit)], &dir.join("envelope")).unwrap();
+    envelope_plot(&points, &[], &[("Mohr-Coulomb".to_string(), fit.clone())], &dir.join("envelope")).unwrap();
     check_png(&dir.join("envelope.png"));
-    check_svg(&dir.join("envelope.svg"), &["σ3 (MPa)", "σ1 (MPa)", "Mohr-Coulomb"]);
+    check_svg(&dir.join("envelope.svg"), &["σ3 (MPa)", "σ1 (MPa)", "Mohr-Coulomb", "tests"]);
+    // Beside laboratory peaks, the tests are the virtual ones.
+    let lab = [(0.0, 58e6), (10e6, 108e6)];
+    envelope_plot(&points, &lab, &[("Mohr-Coulomb".to_string(), fit)], &dir.join("against")).unwrap();
+    check_png(&dir.join("against.png"));
+    check_svg(&dir.join("against.svg"), &["laboratory", "virtual tests"]);
     std::fs::remove_dir_all(dir).unwrap();
 }
 

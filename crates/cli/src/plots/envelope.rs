@@ -2,11 +2,14 @@
 
 use super::*;
 
-/// The strength envelope: the tests' `points` (σ3, σ1 in Pa, plotted in MPa) as markers, and
-/// each labelled line (a fitted criterion, σ3, σ1 in Pa) as a curve. Writes `<out_stem>.png`
-/// and `<out_stem>.svg`.
+/// The strength envelope: the tests' `points` (σ3, σ1 in Pa, plotted in MPa) as markers, the
+/// `laboratory` peaks the tests are compared with (a calibration's targets; empty for none)
+/// as markers of their own, and each labelled line (a fitted criterion, σ3, σ1 in Pa) as a
+/// curve. With laboratory points beside them the tests are labelled "virtual tests", so the
+/// two series are told apart. Writes `<out_stem>.png` and `<out_stem>.svg`.
 pub fn envelope_plot(
     points: &[(f64, f64)],
+    laboratory: &[(f64, f64)],
     lines: &[(String, Vec<(f64, f64)>)],
     out_stem: &Path,
 ) -> anyhow::Result<()> {
@@ -14,6 +17,7 @@ pub fn envelope_plot(
     let to_mpa = |p: &(f64, f64)| (p.0 / MPA, p.1 / MPA);
     let fig = EnvelopeFigure {
         points: points.iter().filter(finite).map(to_mpa).collect(),
+        laboratory: laboratory.iter().filter(finite).map(to_mpa).collect(),
         lines: lines
             .iter()
             .map(|(l, pts)| (l.as_str(), pts.iter().filter(finite).map(to_mpa).collect()))
@@ -25,12 +29,15 @@ pub fn envelope_plot(
 /// What [`envelope_plot`] draws, in MPa.
 struct EnvelopeFigure<'a> {
     points: Vec<(f64, f64)>,
+    laboratory: Vec<(f64, f64)>,
     lines: Vec<(&'a str, Vec<(f64, f64)>)>,
 }
 
 impl EnvelopeFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
-        let all = || self.points.iter().chain(self.lines.iter().flat_map(|(_, p)| p.iter()));
+        let all = || {
+            self.points.iter().chain(&self.laboratory).chain(self.lines.iter().flat_map(|(_, p)| p.iter()))
+        };
         let x_range = padded_range(all().map(|p| p.0).chain([0.0]));
         let y_range = padded_range(all().map(|p| p.1).chain([0.0]));
         root.fill(&WHITE).map_err(plot_err)?;
@@ -55,10 +62,21 @@ impl EnvelopeFigure<'_> {
                 .label(*label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
         }
+        if !self.laboratory.is_empty() {
+            // Hollow squares, larger than the tests' dots, so a test on its laboratory value
+            // shows inside one.
+            let square = || Rectangle::new([(-8, -8), (8, 8)], BLACK.stroke_width(2));
+            chart
+                .draw_series(self.laboratory.iter().map(|&p| EmptyElement::at(p) + square()))
+                .map_err(plot_err)?
+                .label("laboratory")
+                .legend(move |(x, y)| EmptyElement::at((x + 10, y)) + square());
+        }
+        let label = if self.laboratory.is_empty() { "tests" } else { "virtual tests" };
         chart
             .draw_series(self.points.iter().map(|&p| Circle::new(p, 6, BLUE.filled())))
             .map_err(plot_err)?
-            .label("tests")
+            .label(label)
             .legend(|(x, y)| Circle::new((x + 10, y), 6, BLUE.filled()));
         legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         Ok(())

@@ -6,12 +6,14 @@
 //! The font (DejaVu Sans) is compiled in and registered as "sans-serif", so text renders on a
 //! machine without fonts. Both files are rendered in memory and written atomically.
 
+mod convergence;
 mod envelope;
 mod shear;
 mod specimen;
 mod stress;
 mod thresholds;
 
+pub use convergence::convergence_plot;
 pub use envelope::envelope_plot;
 pub use shear::shear_curves;
 pub use specimen::{CrackSegment, DiscColour, SPECIMEN_WIDTH, specimen_plot};
