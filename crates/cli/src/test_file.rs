@@ -248,7 +248,7 @@ fn test_names() -> String {
 
 /// Refuses any key of `table` not in `known`, naming it and listing the known ones. Keys
 /// are checked in file order, so the first unknown one in the file is reported.
-fn unknown_keys(
+pub(crate) fn unknown_keys(
     src: &Source<'_>,
     table: &DeTable<'_>,
     prefix: &str,
@@ -273,7 +273,11 @@ fn unknown_keys(
     Ok(())
 }
 
-fn string<'t>(src: &Source<'_>, v: &'t Spanned<DeValue<'_>>, key: &str) -> Result<&'t str, FileError> {
+pub(crate) fn string<'t>(
+    src: &Source<'_>,
+    v: &'t Spanned<DeValue<'_>>,
+    key: &str,
+) -> Result<&'t str, FileError> {
     match v.get_ref() {
         DeValue::String(s) => Ok(s),
         other => Err(src.at(v.span(), key, format!("expected a string, not {}", other.type_str()))),
@@ -373,7 +377,7 @@ fn specimen_source(
 }
 
 /// The span of the key `name` of `root` (falling back to its value's).
-fn key_span(root: &DeTable<'_>, name: &str, v: &Spanned<DeValue<'_>>) -> Range<usize> {
+pub(crate) fn key_span(root: &DeTable<'_>, name: &str, v: &Spanned<DeValue<'_>>) -> Range<usize> {
     root.keys()
         .find(|k| {
             let s: &str = k.get_ref();
@@ -384,15 +388,15 @@ fn key_span(root: &DeTable<'_>, name: &str, v: &Spanned<DeValue<'_>>) -> Range<u
 
 /// Remembers where each setting was written, so that `validate()`'s complaints can point
 /// at it.
-struct Reader<'a> {
-    src: Source<'a>,
+pub(crate) struct Reader<'a> {
+    pub(crate) src: Source<'a>,
     /// `(settings field, key path, SI value, span of the written value)`.
-    seen: Vec<(&'static str, String, f64, Option<Range<usize>>)>,
+    pub(crate) seen: Vec<(&'static str, String, f64, Option<Range<usize>>)>,
 }
 
 impl Reader<'_> {
     /// Maps a complaint of a machine's `validate()` back to its key.
-    fn engine_error(&self, e: &EngineError) -> FileError {
+    pub(crate) fn engine_error(&self, e: &EngineError) -> FileError {
         let EngineError::InvalidParameter { name, value, expected } = e else {
             return self.src.error(None, None, None, e.to_string());
         };
@@ -411,11 +415,11 @@ impl Reader<'_> {
 
 /// The keys of one table: each read marks the key as known; [`Keys::finish`] refuses the
 /// rest.
-struct Keys<'r, 'a, 't, 'i> {
-    reader: &'r mut Reader<'a>,
-    prefix: &'static str,
-    table: Option<&'t DeTable<'i>>,
-    known: Vec<&'static str>,
+pub(crate) struct Keys<'r, 'a, 't, 'i> {
+    pub(crate) reader: &'r mut Reader<'a>,
+    pub(crate) prefix: &'static str,
+    pub(crate) table: Option<&'t DeTable<'i>>,
+    pub(crate) known: Vec<&'static str>,
 }
 
 impl<'t, 'i> Keys<'_, '_, 't, 'i> {
@@ -581,7 +585,7 @@ impl<'t, 'i> Keys<'_, '_, 't, 'i> {
     }
 }
 
-fn read_loading(k: &mut Keys<'_, '_, '_, '_>, test: Test) -> Result<Loading, FileError> {
+pub(crate) fn read_loading(k: &mut Keys<'_, '_, '_, '_>, test: Test) -> Result<Loading, FileError> {
     let loading = match test {
         Test::Ucs | Test::Biaxial => {
             let mut s = CompressionSettings::default();
