@@ -2,6 +2,7 @@
 //! can be tested (and reused by other front ends) without running the binary.
 
 pub mod bench;
+pub mod calibrate;
 pub mod calibration_file;
 pub mod calibration_report;
 pub mod envelope;

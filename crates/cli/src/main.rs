@@ -1,7 +1,7 @@
 //! `rockdem`: the command line of the virtual rock laboratory.
 
 use clap::{Parser, Subcommand};
-use rockdem::{bench, envelope, genesis, replot, run, thresholds};
+use rockdem::{bench, calibrate, envelope, genesis, replot, run, thresholds};
 
 /// rockdem — a 2D bonded-particle virtual rock laboratory.
 #[derive(Parser)]
@@ -15,6 +15,9 @@ struct Cli {
 enum Command {
     /// Measure stepping speed on a dense packing of discs compressed between two platens.
     Bench(bench::BenchArgs),
+    /// Calibrate micro-parameters against laboratory targets (docs/calibration.md): staged
+    /// start, joint refinement, a resumable journal, the calibrated material and a report.
+    Calibrate(calibrate::CalibrateArgs),
     /// Make a bonded specimen of a material in a shape, and report how it came out.
     Genesis(genesis::GenesisArgs),
     /// Run a laboratory test described in a test file (docs/test-file.md) and write its
@@ -34,6 +37,7 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Bench(args) => bench::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Genesis(args) => genesis::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Envelope(args) => envelope::run(&args),

@@ -44,7 +44,9 @@ fn every_example_parses_and_validates() {
     let mut seen = Vec::new();
     for entry in std::fs::read_dir(examples()).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "toml") {
+        // Calibration files are checked in calibrate_cli.rs.
+        let calibration = path.file_name().is_some_and(|n| n.to_string_lossy().starts_with("calibrate-"));
+        if path.extension().is_some_and(|e| e == "toml") && !calibration {
             let tf = test_file::load(&path).unwrap_or_else(|e| panic!("{e}"));
             let name = path.file_stem().unwrap().to_string_lossy().into_owned();
             seen.push(name.clone());

@@ -369,7 +369,8 @@ fn initial_slope(p: Parameter) -> f64 {
 fn stages(p: &Problem) -> Vec<(&'static str, Vec<(usize, usize)>)> {
     let param = |q: Parameter| p.varied.iter().position(|v| v.parameter == q);
     let target = |f: &dyn Fn(&Property) -> bool| p.targets.iter().position(|t| f(&t.property));
-    let top_peak = p
+    // The confined peaks, from the least to the most confined.
+    let mut confined: Vec<(usize, f64)> = p
         .targets
         .iter()
         .enumerate()
@@ -377,13 +378,24 @@ fn stages(p: &Problem) -> Vec<(&'static str, Vec<(usize, usize)>)> {
             Property::Peak { sigma3 } if sigma3 > 0.0 => Some((k, sigma3)),
             _ => None,
         })
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(k, _)| k)
+        .collect();
+    confined.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let top_peak = confined
+        .last()
+        .map(|&(k, _)| k)
         .or_else(|| target(&|q| matches!(q, Property::FrictionAngle | Property::Mi)));
-    let friction = param(Parameter::FrictionAngle).or_else(|| param(Parameter::FlatJointFriction));
     let ucs = target(&|q| matches!(q, Property::Ucs | Property::Peak { sigma3: 0.0 }));
     let tension = target(&|q| matches!(q, Property::BrazilianStrength))
         .or_else(|| target(&|q| *q == Property::DirectTensionStrength));
+    // The envelope's shape: with both frictions varied and two confined peaks, the bonded
+    // elements' friction angle takes the least confined peak, where intact bonds still carry
+    // the load, and the sliding friction of broken elements the most confined one, where the
+    // specimen fails along sliding cracks. Otherwise the one friction takes the top peak.
+    let friction: Vec<(Option<usize>, Option<usize>)> =
+        match (param(Parameter::FrictionAngle), param(Parameter::FlatJointFriction), &confined[..]) {
+            (Some(a), Some(m), [low, .., high]) => vec![(Some(a), Some(low.0)), (Some(m), Some(high.0))],
+            (a, m, _) => vec![(a.or(m), top_peak)],
+        };
     let candidates = [
         ("tension", vec![(param(Parameter::TensileStrength), tension)]),
         (
@@ -394,7 +406,7 @@ fn stages(p: &Problem) -> Vec<(&'static str, Vec<(usize, usize)>)> {
             ],
         ),
         ("compression", vec![(param(Parameter::Cohesion), ucs)]),
-        ("friction", vec![(friction, top_peak)]),
+        ("friction", friction),
     ];
     candidates
         .into_iter()

@@ -1,0 +1,132 @@
+//! `rockdem calibrate CALIBRATION.toml --out DIR [--resume]`: finds the micro-parameters that
+//! make the virtual tests match laboratory targets (docs/calibration.md), journalling every
+//! test in `DIR/journal.jsonl` so that a killed calibration continues with `--resume`.
+
+use crate::calibration_file;
+use crate::calibration_report::{self, Accuracy, Inputs, TargetRow};
+use anyhow::{Context, bail};
+use rockdem_lab::calibration::driver::calibrate;
+use rockdem_lab::calibration::journal::{EvaluationRecord, Journal};
+use rockdem_lab::calibration::virtual_lab::MaterialLab;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `rockdem calibrate`.
+#[derive(clap::Args, Debug)]
+pub struct CalibrateArgs {
+    /// Calibration file (docs/calibration.md).
+    pub file: PathBuf,
+    /// Output folder: the journal, the calibrated material, summary.json and report.html.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Continue the calibration whose journal is in the output folder: completed tests are
+    /// not run again, and the result is the one an uninterrupted run would have given.
+    #[arg(long)]
+    pub resume: bool,
+    /// Worker threads (default: all cores). The result does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No line per evaluation.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The journal's file name in the output folder.
+pub const JOURNAL: &str = "journal.jsonl";
+
+/// Runs the command.
+pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let cf = calibration_file::load(&args.file)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
+    let path = args.out.join(JOURNAL);
+    let mut journal = match (args.resume, path.is_file()) {
+        (true, true) => Journal::open(&path)?,
+        (true, false) => bail!("{}: no journal to resume (run without --resume to start)", path.display()),
+        (false, true) => bail!(
+            "{}: a calibration journal is already there; pass --resume to continue it, or choose another --out",
+            path.display()
+        ),
+        (false, false) => Journal::create(&path),
+    };
+    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
+    if threads == 0 {
+        bail!("--threads 0: expected at least 1 thread");
+    }
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("starting the thread pool")?;
+    let lab = MaterialLab {
+        start: cf.material.clone(),
+        ties: cf.ties,
+        parameters: cf.problem.varied.iter().map(|v| v.parameter).collect(),
+        lab: cf.lab.clone(),
+    };
+    let quiet = args.quiet;
+    let mut observe = |r: &EvaluationRecord| {
+        if !quiet {
+            eprintln!("{}", evaluation_line(r));
+        }
+    };
+    let calibrated = pool
+        .install(|| calibrate(&cf.problem, &lab, &mut journal, &mut observe))
+        .with_context(|| format!("the calibration of {} failed", args.file.display()))?;
+    let material_text =
+        calibration_report::material_file(&cf.material_text, &cf.ties, &cf.path, &cf.problem, &calibrated)?;
+    let calibration_text =
+        std::fs::read_to_string(&cf.path).with_context(|| format!("cannot read {}", cf.path.display()))?;
+    calibration_report::write(
+        &args.out,
+        &Inputs {
+            calibration_file: &cf.path,
+            calibration_text: &calibration_text,
+            problem: &cf.problem,
+            calibrated: &calibrated,
+            material_text: &material_text,
+            session_s: started.elapsed().as_secs_f64(),
+        },
+    )?;
+    let accuracy = Accuracy::of(&cf.problem.targets, &calibrated.best);
+    let mut table = String::new();
+    for row in &accuracy.targets {
+        table.push_str(&format!("{}\n", target_line(row)));
+    }
+    crate::stdout::print(&format!(
+        "calibration of {} ({:?} after {} evaluations):\n{table}  mean |error| {:.2} %, max |error| {:.2} %\n\
+         outputs: {} ({}, summary.json, report.html)\n",
+        cf.path.display(),
+        calibrated.stop,
+        calibrated.history.len(),
+        accuracy.mean_abs_error_percent,
+        accuracy.max_abs_error_percent,
+        args.out.display(),
+        calibration_report::MATERIAL_FILE,
+    ))
+}
+
+/// One line per evaluation: its number, stage, RMS relative error and elapsed time.
+fn evaluation_line(r: &EvaluationRecord) -> String {
+    let measured = r.achieved.iter().filter(|a| a.is_some()).count();
+    format!(
+        "evaluation {:>3} {:<12} RMS error {:>6.2} % over {measured} target(s){}  [{:.0} s]",
+        r.index,
+        r.stage,
+        100.0 * r.objective.sqrt(),
+        if r.complete { " (all)" } else { "" },
+        r.elapsed_s
+    )
+}
+
+/// One target of the result table: laboratory value, model mean ± spread, error.
+fn target_line(r: &TargetRow) -> String {
+    let d = &r.display;
+    format!(
+        "  {:<28} lab {:>9.4} {unit:<4} model {:>9.4} ± {:<8.4} error {:>+7.2} %",
+        r.property,
+        d.target,
+        d.achieved,
+        d.sd,
+        r.error_percent,
+        unit = d.unit
+    )
+}

@@ -1,0 +1,157 @@
+//! `rockdem calibrate` end to end: the example's targets are the laboratory data, a tiny
+//! calibration writes its outputs and resumes to the same result from its journal, and a
+//! journal is neither overwritten nor invented.
+
+use rockdem::calibration_file;
+use rockdem_lab::calibration::target::Property;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rockdem-calibrate-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn rockdem(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rockdem")).args(args).output().expect("rockdem runs")
+}
+
+/// The laboratory data in SI: (name, value) of properties.csv, (σ3, σ1) of triaxial.csv.
+struct LabData {
+    properties: Vec<(String, f64)>,
+    peaks: Vec<(f64, f64)>,
+}
+
+fn lab_data() -> LabData {
+    let dir = examples().join("data/synthetic-rock");
+    let props = std::fs::read_to_string(dir.join("properties.csv")).unwrap();
+    let scale = |unit: &str| match unit {
+        "MPa" => 1e6,
+        "GPa" => 1e9,
+        _ => 1.0,
+    };
+    let properties = props
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[0].to_string(), c[1].parse::<f64>().unwrap() * scale(c[2]))
+        })
+        .collect();
+    let tri = std::fs::read_to_string(dir.join("triaxial.csv")).unwrap();
+    let peaks = tri
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            (c[1] * 1e6, c[2] * 1e6)
+        })
+        .collect();
+    LabData { properties, peaks }
+}
+
+#[test]
+fn the_example_calibrates_against_the_laboratory_data() {
+    let cf = calibration_file::load(&examples().join("calibrate-synthetic-rock.toml")).unwrap();
+    let LabData { properties, peaks } = lab_data();
+    let lab = |name: &str| properties.iter().find(|(n, _)| n == name).unwrap().1;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    let mut seen_peaks = Vec::new();
+    for t in &cf.problem.targets {
+        match t.property {
+            Property::Ucs => assert!(close(t.value, lab("ucs"))),
+            Property::YoungsModulus => assert!(close(t.value, lab("youngs_modulus"))),
+            Property::PoissonsRatio => assert!(close(t.value, lab("poissons_ratio"))),
+            Property::BrazilianStrength => assert!(close(t.value, lab("brazilian_tensile_strength"))),
+            Property::Peak { sigma3 } => seen_peaks.push((sigma3, t.value)),
+            p => panic!("unexpected target {p:?}"),
+        }
+    }
+    assert_eq!(seen_peaks.len(), peaks.len());
+    for ((s3, s1), (l3, l1)) in seen_peaks.iter().zip(&peaks) {
+        assert!(close(*s3 + 1.0, *l3 + 1.0) && close(*s1, *l1), "{s3} {s1} vs {l3} {l1}");
+    }
+    assert!(cf.material_path.ends_with("materials/synthetic-rock.toml"));
+}
+
+/// A calibration of two parameters on tiny specimens, cheap enough for the test suite.
+fn tiny(dir: &Path) -> PathBuf {
+    std::fs::copy(examples().join("materials/synthetic-rock.toml"), dir.join("rock.toml")).unwrap();
+    let file = dir.join("tiny.toml");
+    std::fs::write(
+        &file,
+        "material = \"rock.toml\"\nseeds = [1, 2]\n[budget]\nevaluations = 6\n[stages]\niterations = 1\n\
+         [parameters]\n\"flat_joint.tensile_strength\" = [\"1 MPa\", \"12 MPa\"]\n\
+         \"flat_joint.cohesion\" = [\"2 MPa\", \"30 MPa\"]\n\
+         [targets]\nucs = \"6 MPa\"\nbrazilian_strength = \"1 MPa\"\n\
+         [specimens]\ncompression = \"rectangle:8mmx16mm\"\nbrazilian = \"disc:10mm\"\n\
+         [loading.compression]\nstrain_rate = \"2 /s\"\npost_peak = 0.9\nseating_max_steps = 2000\n",
+    )
+    .unwrap();
+    file
+}
+
+#[test]
+fn a_tiny_calibration_writes_its_outputs_and_resumes_to_the_same_result() {
+    let dir = scratch("tiny");
+    let file = tiny(&dir);
+    let out = dir.join("out");
+    let run = |resume: bool| {
+        let mut args = vec!["calibrate".as_ref(), file.as_os_str(), "--out".as_ref(), out.as_os_str()];
+        if resume {
+            args.push("--resume".as_ref());
+        }
+        rockdem(&args)
+    };
+    let first = run(false);
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    let stdout = String::from_utf8_lossy(&first.stdout);
+    assert!(stdout.contains("mean |error|") && stdout.contains("Evaluations"), "{stdout}");
+    for f in ["journal.jsonl", "calibrated-material.toml", "summary.json", "report.html", "convergence.png"] {
+        assert!(out.join(f).is_file(), "no {f}");
+    }
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let material = out.join("calibrated-material.toml");
+    rockdem::material_file::load(&material).unwrap_or_else(|e| panic!("{e}"));
+
+    // Starting again over the journal is refused; --resume replays it and ends the same.
+    let again = run(false);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+    let journal = std::fs::read_to_string(out.join("journal.jsonl")).unwrap();
+    let resumed = run(true);
+    assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+    assert_eq!(std::fs::read_to_string(out.join("journal.jsonl")).unwrap(), journal, "tests were rerun");
+    let key = |s: &str| -> serde_json::Value {
+        let mut v: serde_json::Value = serde_json::from_str(s).unwrap();
+        for k in ["elapsed_s", "session_s", "wall_clock_s"] {
+            v.as_object_mut().unwrap().remove(k);
+        }
+        v
+    };
+    assert_eq!(key(&std::fs::read_to_string(out.join("summary.json")).unwrap()), key(&summary));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn resume_without_a_journal_is_refused() {
+    let dir = scratch("nojournal");
+    let file = tiny(&dir);
+    let out = rockdem(&[
+        "calibrate".as_ref(),
+        file.as_os_str(),
+        "--out".as_ref(),
+        dir.join("o").as_os_str(),
+        "--resume".as_ref(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no journal to resume") && !err.contains("panicked"), "{err}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
