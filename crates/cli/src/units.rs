@@ -92,7 +92,7 @@ impl Kind {
             Kind::Velocity => "a velocity (m/s, mm/s)",
             Kind::StrainRate => "a strain rate (1/s, /s)",
             Kind::Dimensionless => "a plain number (no unit)",
-            Kind::Time => "a time (s, ms, µs)",
+            Kind::Time => "a time (s, ms, µs, min, h)",
         }
     }
 }

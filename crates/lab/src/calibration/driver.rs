@@ -353,13 +353,13 @@ const SIMPLEX_STEP: f64 = 1.05;
 /// Nelder-Mead stops when the objective values of the simplex have this standard deviation.
 const SD_TOLERANCE: f64 = 1e-7;
 
-/// The expected d ln(property)/d ln(parameter) before two points measure it: strengths and
-/// moduli scale about linearly with their micro-parameter; ν and the confined peak respond
-/// more weakly to κ* and φb.
+/// The expected d ln(property)/d ln(parameter) before two points measure it: strengths,
+/// moduli and the confined peaks (against φb, measured on the synthetic rock) scale about
+/// linearly with their micro-parameter; ν and the sliding friction's peak respond more weakly.
 fn initial_slope(p: Parameter) -> f64 {
     match p {
         Parameter::FlatJointStiffnessRatio | Parameter::LinearStiffnessRatio => 0.5,
-        Parameter::FrictionAngle | Parameter::FlatJointFriction | Parameter::LinearFriction => 0.5,
+        Parameter::FlatJointFriction | Parameter::LinearFriction => 0.5,
         _ => 1.0,
     }
 }
@@ -388,13 +388,18 @@ fn stages(p: &Problem) -> Vec<(&'static str, Vec<(usize, usize)>)> {
     let tension = target(&|q| matches!(q, Property::BrazilianStrength))
         .or_else(|| target(&|q| *q == Property::DirectTensionStrength));
     // The envelope's shape: with both frictions varied and two confined peaks, the bonded
-    // elements' friction angle takes the least confined peak, where intact bonds still carry
-    // the load, and the sliding friction of broken elements the most confined one, where the
-    // specimen fails along sliding cracks. Otherwise the one friction takes the top peak.
-    let friction: Vec<(Option<usize>, Option<usize>)> =
-        match (param(Parameter::FrictionAngle), param(Parameter::FlatJointFriction), &confined[..]) {
-            (Some(a), Some(m), [low, .., high]) => vec![(Some(a), Some(low.0)), (Some(m), Some(high.0))],
-            (a, m, _) => vec![(a.or(m), top_peak)],
+    // elements' friction angle first takes the least confined peak, where intact bonds still
+    // carry the load, and then the sliding friction of broken elements the most confined
+    // one, where the specimen fails along sliding cracks. One after the other: the angle
+    // moves every peak (measured on the synthetic rock, d ln σ1/d ln φb ≈ 1 at both ends),
+    // so setting both at once overshoots. Otherwise the one friction takes the top peak.
+    let (angle, sliding) = (param(Parameter::FrictionAngle), param(Parameter::FlatJointFriction));
+    let (friction, sliding): (Vec<(Option<usize>, Option<usize>)>, Vec<(Option<usize>, Option<usize>)>) =
+        match (angle, sliding, &confined[..]) {
+            (Some(a), Some(m), [low, .., high]) => {
+                (vec![(Some(a), Some(low.0))], vec![(Some(m), Some(high.0))])
+            }
+            (a, m, _) => (vec![(a.or(m), top_peak)], Vec::new()),
         };
     let candidates = [
         ("tension", vec![(param(Parameter::TensileStrength), tension)]),
@@ -407,6 +412,7 @@ fn stages(p: &Problem) -> Vec<(&'static str, Vec<(usize, usize)>)> {
         ),
         ("compression", vec![(param(Parameter::Cohesion), ucs)]),
         ("friction", friction),
+        ("sliding", sliding),
     ];
     candidates
         .into_iter()
