@@ -287,7 +287,7 @@ fn strain_outcome(html: &mut String, name: &str, v: &Value) {
 
 /// The figures `rockdem run` draws, in reading order, with their captions; other PNGs of the
 /// folder follow in name order.
-const FIGURES: [(&str, &str); 6] = [
+const FIGURES: [(&str, &str); 7] = [
     ("stress", "stress and cumulative cracks by mode, with CI, CD and the peak"),
     (
         "thresholds",
@@ -297,6 +297,10 @@ const FIGURES: [(&str, &str); 6] = [
     ("specimen", "the final specimen: intact bonds, tensile cracks (red) and shear cracks (blue), walls"),
     ("displacement", "the final specimen coloured by displacement"),
     ("envelope", "strength envelope: the tests and the fitted criteria"),
+    (
+        "convergence",
+        "calibration convergence: the RMS relative error of the targets at each evaluation, by stage",
+    ),
 ];
 
 pub(crate) fn images(html: &mut String, dir: &Path) -> anyhow::Result<()> {

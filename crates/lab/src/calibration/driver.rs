@@ -205,29 +205,39 @@ impl Session<'_> {
 
     /// One stage of the staged start: secant steps in log space, each parameter on its own
     /// target, until all are within the tolerance or the stage's evaluations are used.
-    fn stage(&mut self, name: &str, pairs: &[(usize, usize)], mut x: Vec<f64>) -> Result<Vec<f64>, Halt> {
-        let own: Vec<usize> = pairs.iter().map(|&(_, t)| t).collect();
+    fn stage(&mut self, name: &str, pairs: &[Pair], mut x: Vec<f64>) -> Result<Vec<f64>, Halt> {
+        let own: Vec<usize> = pairs.iter().flat_map(|(_, t)| t.iter().copied()).collect();
         let measured = self.measured_with(&own);
         let mut previous: Vec<Option<(f64, f64)>> = vec![None; pairs.len()];
         for _ in 0..self.problem.stage_iterations {
             let r = self.evaluate(name, &x, &measured)?;
             let mut done = true;
             let mut next = x.clone();
-            for (j, &(i, t)) in pairs.iter().enumerate() {
-                let target = self.problem.targets[t].value;
-                let Some(a) = r.achieved[t].filter(|a| *a > 0.0) else { continue };
-                if ((a - target) / target).abs() > self.problem.stage_tolerance {
+            for (j, (i, targets)) in pairs.iter().enumerate() {
+                let i = *i;
+                // The mean log ratio of achieved to target over the pair's targets: with
+                // several, the one parameter is set to their least-squares compromise.
+                let ratios: Vec<f64> = targets
+                    .iter()
+                    .filter_map(|&t| {
+                        r.achieved[t].filter(|a| *a > 0.0).map(|a| a / self.problem.targets[t].value)
+                    })
+                    .collect();
+                if ratios.len() < targets.len() {
+                    continue;
+                }
+                if ratios.iter().any(|q| (q - 1.0).abs() > self.problem.stage_tolerance) {
                     done = false;
                 }
-                let (lx, la) = (x[i].ln(), a.ln());
+                let (lx, lr) = (x[i].ln(), ratios.iter().map(|q| q.ln()).sum::<f64>() / ratios.len() as f64);
                 let slope = match previous[j] {
-                    Some((px, pa)) if (lx - px).abs() > 1e-9 && (la - pa) / (lx - px) > 0.05 => {
-                        ((la - pa) / (lx - px)).min(10.0)
+                    Some((px, pr)) if (lx - px).abs() > 1e-9 && (lr - pr) / (lx - px) > 0.05 => {
+                        ((lr - pr) / (lx - px)).min(10.0)
                     }
                     _ => initial_slope(self.problem.varied[i].parameter),
                 };
-                previous[j] = Some((lx, la));
-                let step = ((target.ln() - la) / slope).clamp(-MAX_STEP, MAX_STEP);
+                previous[j] = Some((lx, lr));
+                let step = (-lr / slope).clamp(-MAX_STEP, MAX_STEP);
                 let v = &self.problem.varied[i];
                 next[i] = (lx + step).exp().clamp(v.lower, v.upper);
             }
@@ -364,9 +374,12 @@ fn initial_slope(p: Parameter) -> f64 {
     }
 }
 
-/// The stages of the staged start, in the practitioners' order: each a name and its
-/// (varied-parameter index, target index) pairs, for the pairs this problem has.
-fn stages(p: &Problem) -> Vec<(&'static str, Vec<(usize, usize)>)> {
+/// A stage's varied parameter (index) and the targets (indices) it is set from.
+type Pair = (usize, Vec<usize>);
+
+/// The stages of the staged start, in the practitioners' order: each a name and its pairs,
+/// for the pairs this problem has.
+fn stages(p: &Problem) -> Vec<(&'static str, Vec<Pair>)> {
     let param = |q: Parameter| p.varied.iter().position(|v| v.parameter == q);
     let target = |f: &dyn Fn(&Property) -> bool| p.targets.iter().position(|t| f(&t.property));
     // The confined peaks, from the least to the most confined.
@@ -387,37 +400,38 @@ fn stages(p: &Problem) -> Vec<(&'static str, Vec<(usize, usize)>)> {
     let ucs = target(&|q| matches!(q, Property::Ucs | Property::Peak { sigma3: 0.0 }));
     let tension = target(&|q| matches!(q, Property::BrazilianStrength))
         .or_else(|| target(&|q| *q == Property::DirectTensionStrength));
-    // The envelope's shape: with both frictions varied and two confined peaks, the bonded
-    // elements' friction angle first takes the least confined peak, where intact bonds still
-    // carry the load, and then the sliding friction of broken elements the most confined
-    // one, where the specimen fails along sliding cracks. One after the other: the angle
-    // moves every peak (measured on the synthetic rock, d ln σ1/d ln φb ≈ 1 at both ends),
-    // so setting both at once overshoots. Otherwise the one friction takes the top peak.
-    let (angle, sliding) = (param(Parameter::FrictionAngle), param(Parameter::FlatJointFriction));
-    let (friction, sliding): (Vec<(Option<usize>, Option<usize>)>, Vec<(Option<usize>, Option<usize>)>) =
-        match (angle, sliding, &confined[..]) {
-            (Some(a), Some(m), [low, .., high]) => {
-                (vec![(Some(a), Some(low.0))], vec![(Some(m), Some(high.0))])
-            }
-            (a, m, _) => (vec![(a.or(m), top_peak)], Vec::new()),
-        };
+    // The friction angle moves every confined peak about in proportion (measured on the
+    // synthetic rock: d ln σ1/d ln φb ≈ 1 at 0.5 and at 4 MPa), so it is set to make the mean
+    // log error of all confined peaks zero, their least-squares compromise; the shape of the
+    // envelope (and the sliding friction) is the refinement's. Setting the angle from the
+    // least confined peak and the sliding friction from the most confined one, in turn, left
+    // the synthetic rock's refinement to start 24 % RMS off; matching the most confined peak
+    // alone, 11 %.
+    let friction_targets: Vec<usize> = if confined.is_empty() {
+        top_peak.into_iter().collect()
+    } else {
+        confined.iter().map(|&(k, _)| k).collect()
+    };
+    let friction = param(Parameter::FrictionAngle).or_else(|| param(Parameter::FlatJointFriction));
+    let one = |t: Option<usize>| t.into_iter().collect::<Vec<usize>>();
     let candidates = [
-        ("tension", vec![(param(Parameter::TensileStrength), tension)]),
+        ("tension", vec![(param(Parameter::TensileStrength), one(tension))]),
         (
             "elasticity",
             vec![
-                (param(Parameter::FlatJointModulus), target(&|q| *q == Property::YoungsModulus)),
-                (param(Parameter::FlatJointStiffnessRatio), target(&|q| *q == Property::PoissonsRatio)),
+                (param(Parameter::FlatJointModulus), one(target(&|q| *q == Property::YoungsModulus))),
+                (param(Parameter::FlatJointStiffnessRatio), one(target(&|q| *q == Property::PoissonsRatio))),
             ],
         ),
-        ("compression", vec![(param(Parameter::Cohesion), ucs)]),
-        ("friction", friction),
-        ("sliding", sliding),
+        ("compression", vec![(param(Parameter::Cohesion), one(ucs))]),
+        ("friction", vec![(friction, friction_targets)]),
     ];
     candidates
         .into_iter()
         .map(|(name, pairs)| {
-            (name, pairs.into_iter().filter_map(|(i, t)| Some((i?, t?))).collect::<Vec<_>>())
+            let pairs: Vec<Pair> =
+                pairs.into_iter().filter_map(|(i, t)| Some((i?, t)).filter(|(_, t)| !t.is_empty())).collect();
+            (name, pairs)
         })
         .filter(|(_, pairs)| !pairs.is_empty())
         .collect()
