@@ -2,21 +2,14 @@
 //! calibration writes its outputs and resumes to the same result from its journal, and a
 //! journal is neither overwritten nor invented.
 
+#[path = "support/paths.rs"]
+mod paths;
+use paths::{examples, scratch};
+
 use rockdem::calibration_file;
 use rockdem_lab::calibration::target::Property;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-calibrate-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn rockdem(args: &[&std::ffi::OsStr]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rockdem")).args(args).output().expect("rockdem runs")

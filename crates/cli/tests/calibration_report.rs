@@ -3,6 +3,10 @@
 //! and the report folder holds the summary with the right errors, the figures and a
 //! self-contained page.
 
+#[path = "support/paths.rs"]
+mod paths;
+use paths::scratch;
+
 use rockdem::calibration_report::{self, Inputs, MATERIAL_FILE};
 use rockdem::material_file;
 use rockdem::material_writer::{Origin, calibrated_material, quantity_text};
@@ -197,13 +201,6 @@ fn a_calibrated_key_absent_from_its_table_is_inserted() {
 }
 
 // --- The report folder -----------------------------------------------------------------------
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-calibration-report-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn target(name: &str, property: Property, value: f64) -> Target {
     Target { name: name.into(), property, value, weight: 1.0 }

@@ -2,6 +2,10 @@
 //! reproduce the data, and malformed files are refused with the file, row and column named,
 //! never with a panic.
 
+#[path = "support/paths.rs"]
+mod paths;
+use paths::scratch;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -15,12 +19,6 @@ fn envelope(file: &Path, extra: &[&str]) -> Output {
         .args(extra)
         .output()
         .expect("rockdem runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-envelope-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn stderr(out: &Output) -> String {

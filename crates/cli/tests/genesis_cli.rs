@@ -1,8 +1,12 @@
 //! `rockdem genesis` from the outside: the example material becomes a specimen file that
 //! reads back, with its JSON report; the same seed gives the same bytes for 1 and 2 threads.
 
+#[path = "support/paths.rs"]
+mod paths;
+use paths::scratch;
+
 use rockdem_lab::specimen::Specimen;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 fn genesis(out: &Path, threads: &str) -> std::process::Output {
@@ -13,12 +17,6 @@ fn genesis(out: &Path, threads: &str) -> std::process::Output {
         .arg(out)
         .output()
         .expect("rockdem runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-genesis-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 #[test]

@@ -1,6 +1,10 @@
 //! The figures: a synthetic history, count analysis and envelope render to a non-blank
 //! 1200×800 PNG and an SVG with the axis labels as text; a tiny specimen renders 1200 px wide
 //! with its cracks in red and blue, and coloured by displacement.
+
+#[path = "support/paths.rs"]
+mod paths;
+use paths::scratch;
 mod common;
 
 use common::R;
@@ -16,12 +20,6 @@ use rockdem_engine::{BondBreakEvent, BondKind, StepParams, World};
 use rockdem_lab::machines::record::History;
 use std::collections::HashSet;
 use std::path::Path;
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-plots-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Decodes the PNG: its size and its RGB pixels.
 fn decode_png(path: &Path) -> ((u32, u32), Vec<[u8; 3]>) {

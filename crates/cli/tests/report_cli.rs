@@ -2,19 +2,16 @@
 //! PNGs of the right size and SVGs that parse, drawn again identically by `rockdem plot DIR`
 //! from the folder's files, and embedded in a `report.html` that loads nothing from outside.
 
+#[path = "support/paths.rs"]
+mod paths;
+use paths::scratch;
+
 #[path = "support/tiny_runs.rs"]
 mod tiny_runs;
 
 use rockdem::plots::{PNG_SIZE, SPECIMEN_WIDTH};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-report-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn rockdem(args: &[&std::ffi::OsStr]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rockdem")).args(args).output().expect("rockdem runs")

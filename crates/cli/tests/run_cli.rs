@@ -2,6 +2,10 @@
 //! reported with the file, the key and the value, and a tiny direct shear test runs end to
 //! end and leaves its four output files (and no temporaries).
 
+#[path = "support/paths.rs"]
+mod paths;
+use paths::{examples, scratch};
+
 #[path = "support/tiny_runs.rs"]
 mod tiny_runs;
 
@@ -9,17 +13,6 @@ use rockdem::test_file::{self, Loading, SpecimenSource, Test, TestFileError};
 use rockdem_lab::shape::Shape;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-run-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Parses `text` as a test file in `examples/` (so the material path resolves).
 fn parse(text: &str) -> Result<test_file::TestFile, TestFileError> {

@@ -3,6 +3,10 @@
 //! history), and malformed files are refused with the file, row and column named, never with
 //! a panic.
 
+#[path = "support/paths.rs"]
+mod paths;
+use paths::scratch;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -14,12 +18,6 @@ fn thresholds(file: &Path, extra: &[&str]) -> Output {
         .args(extra)
         .output()
         .expect("rockdem runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-thresholds-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn write(name: &str, text: &str) -> PathBuf {

@@ -1,6 +1,10 @@
 //! The VTK XML writer, read back with an independent parser (vtkio), and the time series
 //! `rockdem run` writes with `record.vtk_every` / `--vtk-every`.
 
+#[path = "support/paths.rs"]
+mod paths;
+use paths::{examples, scratch};
+
 mod common;
 
 use common::R;
@@ -182,17 +186,6 @@ proptest! {
         let (back, _) = energies_read_back(&values);
         prop_assert_eq!(back, values);
     }
-}
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-vtk-series-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// `rockdem run` of `test` (a test file on the example material, whose path is substituted

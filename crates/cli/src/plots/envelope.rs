@@ -41,20 +41,7 @@ impl EnvelopeFigure<'_> {
         let x_range = padded_range(all().map(|p| p.0).chain([0.0]));
         let y_range = padded_range(all().map(|p| p.1).chain([0.0]));
         root.fill(&WHITE).map_err(plot_err)?;
-        let mut chart = ChartBuilder::on(root)
-            .margin(20)
-            .x_label_area_size(60)
-            .y_label_area_size(90)
-            .build_cartesian_2d(x_range, y_range)
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("σ3 (MPa)")
-            .y_desc("σ1 (MPa)")
-            .label_style((FONT, 18))
-            .axis_desc_style((FONT, 22))
-            .draw()
-            .map_err(plot_err)?;
+        let mut chart = chart(root, x_range, y_range, "σ3 (MPa)", "σ1 (MPa)")?;
         for ((label, pts), colour) in self.lines.iter().zip(PALETTE.iter().cycle()) {
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))

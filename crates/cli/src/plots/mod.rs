@@ -22,6 +22,7 @@ pub use thresholds::threshold_diagnostics;
 
 use anyhow::{Context, anyhow};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -179,4 +180,30 @@ pub(crate) fn axis(column: &str) -> Axis {
 /// The finite (x, y) pairs of two history columns, each scaled to its plot unit.
 fn scaled_pairs(x: &[f64], y: &[f64], sx: f64, sy: f64) -> Vec<(f64, f64)> {
     x.iter().zip(y).map(|(&x, &y)| (x * sx, y * sy)).filter(|(x, y)| x.is_finite() && y.is_finite()).collect()
+}
+
+/// A chart in the house layout (margins, label areas, fonts) over `x` × `y`, on linear axes,
+/// with its mesh and axis descriptions drawn.
+fn chart<'a, DB: DrawingBackend + 'a>(
+    root: &'a DrawingArea<DB, Shift>,
+    x: Range<f64>,
+    y: Range<f64>,
+    x_desc: &str,
+    y_desc: &str,
+) -> anyhow::Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>> {
+    let mut chart = ChartBuilder::on(root)
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x, y)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 18))
+        .axis_desc_style((FONT, 22))
+        .draw()
+        .map_err(plot_err)?;
+    Ok(chart)
 }

@@ -55,20 +55,8 @@ impl ShearFigure {
         ];
         for ((y_label, lines), (area, last)) in curves.iter().zip(panels.iter().zip([false, true])) {
             let y_range = padded_range(lines.iter().flat_map(|(_, p, _)| p.iter().map(|q| q.1)).chain([0.0]));
-            let mut chart = ChartBuilder::on(area)
-                .margin(20)
-                .x_label_area_size(60)
-                .y_label_area_size(90)
-                .build_cartesian_2d(x_range.clone(), y_range)
-                .map_err(plot_err)?;
-            chart
-                .configure_mesh()
-                .x_desc(if last { "shear displacement (mm)" } else { "" })
-                .y_desc(*y_label)
-                .label_style((FONT, 18))
-                .axis_desc_style((FONT, 22))
-                .draw()
-                .map_err(plot_err)?;
+            let x_desc = if last { "shear displacement (mm)" } else { "" };
+            let mut chart = chart(area, x_range.clone(), y_range, x_desc, y_label)?;
             for &(label, pts, colour) in lines {
                 chart
                     .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))

@@ -88,20 +88,7 @@ impl DiagnosticsFigure {
         let (x_range, y_range) = (self.x_range.clone(), self.y_range.clone());
         let (y0, y1) = (y_range.start, y_range.end);
         root.fill(&WHITE).map_err(plot_err)?;
-        let mut chart = ChartBuilder::on(root)
-            .margin(20)
-            .x_label_area_size(60)
-            .y_label_area_size(90)
-            .build_cartesian_2d(x_range, y_range)
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .label_style((FONT, 18))
-            .axis_desc_style((FONT, 22))
-            .draw()
-            .map_err(plot_err)?;
+        let mut chart = chart(root, x_range, y_range, &self.x_label, &self.y_label)?;
         for (b, colour) in self.bands.iter().zip(PALETTE.iter()) {
             let style = colour.mix(0.18).filled();
             chart
