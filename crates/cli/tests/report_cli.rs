@@ -4,7 +4,7 @@
 
 #[path = "support/paths.rs"]
 mod paths;
-use paths::scratch;
+use paths::{assert_no_temporaries, scratch};
 
 #[path = "support/tiny_runs.rs"]
 mod tiny_runs;
@@ -97,12 +97,7 @@ fn figures_are_drawn_and_redrawn(test: &str, run: fn(&Path) -> (PathBuf, Output)
         assert!(check_figure(&out_dir, stem, full) == png, "{stem}.png redrawn differently");
     }
     check_report(&out_dir, test);
-    let leftovers: Vec<_> = std::fs::read_dir(&out_dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.to_string_lossy().contains(".tmp"))
-        .collect();
-    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    assert_no_temporaries(&out_dir);
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -4,14 +4,13 @@
 
 #[path = "support/paths.rs"]
 mod paths;
-use paths::{examples, scratch};
+use paths::{assert_no_temporaries, examples, scratch};
 
 #[path = "support/tiny_runs.rs"]
 mod tiny_runs;
 
 use rockdem::test_file::{self, Loading, SpecimenSource, Test, TestFileError};
 use rockdem_lab::shape::Shape;
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Parses `text` as a test file in `examples/` (so the material path resolves).
@@ -193,16 +192,6 @@ fn invalid_toml_is_reported_as_such() {
     error("test = \"ucs\n", &["t.toml:1", "invalid TOML"]);
 }
 
-/// Every file under `dir`, recursively.
-fn files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() { out.extend(files(&p)) } else { out.push(p) }
-    }
-    out
-}
-
 #[test]
 fn a_tiny_direct_shear_test_runs_end_to_end() {
     let dir = scratch("shear");
@@ -256,9 +245,7 @@ fn a_tiny_direct_shear_test_runs_end_to_end() {
         &vtu[..300]
     );
 
-    let leftovers: Vec<_> =
-        files(&out_dir).into_iter().filter(|p| p.to_string_lossy().contains(".tmp")).collect();
-    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    assert_no_temporaries(&out_dir);
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -3,7 +3,7 @@
 
 #[path = "support/paths.rs"]
 mod paths;
-use paths::{examples, scratch};
+use paths::{assert_no_temporaries, examples, scratch};
 
 mod common;
 
@@ -14,7 +14,7 @@ use rockdem::test_file;
 use rockdem::vtk::{bonds_vtp, cracks_vtp, particles_vtu, pvd, walls_vtp, write_state};
 use rockdem_engine::contact::flat_joint::BreakMode;
 use rockdem_engine::{BondBreakEvent, BondKind, StepParams, World};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 use vtkio::Vtk;
 use vtkio::model::{Attribute, DataSet, IOBuffer, Piece, PolyDataPiece, UnstructuredGridPiece};
@@ -277,16 +277,6 @@ fn read_series(dir: &Path) -> Vec<Snapshot> {
     snapshots
 }
 
-/// Every file under `dir`, recursively.
-fn files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() { out.extend(files(&p)) } else { out.push(p) }
-    }
-    out
-}
-
 /// A tiny direct shear test of the example material (a 20 × 10 mm block sheared 0.1 mm).
 const TINY_SHEAR: &str = r#"
 test = "direct_shear"
@@ -329,9 +319,7 @@ fn a_run_leaves_a_series_of_every_nth_loading_record() {
     assert!(!vtk.join("step-99999999_particles.vtu").exists(), "a stale snapshot is left");
     assert!(vtk.join("notes.txt").is_file());
     assert_eq!(std::fs::read_dir(&vtk).unwrap().count(), 4 * snapshots.len() + 1);
-    let leftovers: Vec<_> =
-        files(&out_dir).into_iter().filter(|p| p.to_string_lossy().contains(".tmp")).collect();
-    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    assert_no_temporaries(&out_dir);
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -20,3 +20,21 @@ pub fn scratch(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// Every file under `dir`, recursively.
+#[allow(dead_code)]
+pub fn files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() { out.extend(files(&p)) } else { out.push(p) }
+    }
+    out
+}
+
+/// Fails if an atomic write left a temporary file anywhere under `dir`.
+#[allow(dead_code)]
+pub fn assert_no_temporaries(dir: &Path) {
+    let leftovers: Vec<_> = files(dir).into_iter().filter(|p| p.to_string_lossy().contains(".tmp")).collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
