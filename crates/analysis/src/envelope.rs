@@ -503,3 +503,22 @@ pub fn equivalent_mohr_coulomb(hb: &HoekBrown, sigma3_max: f64) -> EquivalentMc 
         tensile_apex: cohesion * cos_phi / sin_phi,
     }
 }
+
+/// The usual upper end of the equivalent Mohr-Coulomb range for intact rock, σ3max = σci/4
+/// (Hoek, Carranza-Torres & Corkum 2002): the default of `rockdem envelope` and the range of
+/// the calibration's equivalent c and φ, so the two read a series alike.
+pub fn default_sigma3_max(hb: &HoekBrown) -> f64 {
+    hb.sigma_ci / 4.0
+}
+
+/// The local Hoek-Brown mi of each confined test, mi(σ3) = (σci/σ3)·[((σ1 − σ3)/σci)² − 1]:
+/// the mi that the intact Hoek-Brown curve through σci would need to pass through that
+/// point. It falls with σ3 for a concave series (a steep start, a flat tail) and rises for a
+/// convex one, so it shows the shape of an envelope whatever its level. `None` at σ3 = 0.
+pub fn local_mi(sigma_ci: f64, sigma3: &[f64], sigma1: &[f64]) -> Vec<Option<f64>> {
+    sigma3
+        .iter()
+        .zip(sigma1)
+        .map(|(&s3, &s1)| (s3 > 0.0).then(|| sigma_ci / s3 * (((s1 - s3) / sigma_ci).powi(2) - 1.0)))
+        .collect()
+}

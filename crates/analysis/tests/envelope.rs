@@ -7,7 +7,7 @@ use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand_distr::{Distribution, Normal};
 use rockdem_analysis::envelope::{
-    EnvelopeError, HoekBrown, equivalent_mohr_coulomb, hoek_brown, mohr_coulomb,
+    EnvelopeError, HoekBrown, equivalent_mohr_coulomb, hoek_brown, local_mi, mohr_coulomb,
 };
 
 const MPA: f64 = 1e6;
@@ -240,4 +240,37 @@ fn bad_points_are_refused_with_the_point_they_are_about() {
     assert!(matches!(e, NotFrictional { parameter: "k", .. }), "{e:?}");
     let e = hoek_brown(&[0.0, 5.0, 10.0], &[30.0, 25.0, 20.0]).unwrap_err();
     assert!(matches!(e, NotFrictional { parameter: "mi", .. }), "{e:?}");
+}
+
+proptest::proptest! {
+    /// On an exact intact Hoek-Brown series, the local mi at every confinement is the mi the
+    /// series was made with; at σ3 = 0 there is none.
+    #[test]
+    fn local_mi_of_an_exact_hoek_brown_series_is_its_mi(
+        sigma_ci in 1.0f64..200.0,
+        mi in 2.0f64..35.0,
+    ) {
+        let s3: Vec<f64> = [0.0, 0.5, 1.0, 2.0, 4.0].iter().map(|v| v * sigma_ci / 10.0).collect();
+        let s1: Vec<f64> = s3.iter().map(|&x| hb(sigma_ci, mi, x)).collect();
+        let local = local_mi(sigma_ci, &s3, &s1);
+        proptest::prop_assert!(local[0].is_none());
+        for m in &local[1..] {
+            proptest::prop_assert!(rel(m.unwrap(), mi) < 1e-9, "{m:?} against {mi}");
+        }
+    }
+}
+
+#[test]
+fn local_mi_falls_on_a_concave_series_and_rises_on_a_convex_one() {
+    let s3 = [0.0, 1.0, 2.0, 4.0];
+    // Concave: Hoek-Brown with σci 14, mi 10, then each point lowered more the more confined.
+    let concave: Vec<f64> = s3.iter().map(|&x| hb(14.0, 10.0, x) - 0.3 * x * x).collect();
+    // Convex: a straight line σ1 = 14 + 4.5·σ3 bends up against any Hoek-Brown curve.
+    let convex: Vec<f64> = s3.iter().map(|&x| 14.0 + 4.5 * x).collect();
+    let falls = local_mi(14.0, &s3, &concave);
+    let rises = local_mi(14.0, &s3, &convex);
+    for k in 1..3 {
+        assert!(falls[k + 1].unwrap() < falls[k].unwrap(), "concave: {falls:?}");
+        assert!(rises[k + 1].unwrap() > rises[k].unwrap(), "convex: {rises:?}");
+    }
 }

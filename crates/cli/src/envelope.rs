@@ -114,7 +114,7 @@ pub fn compute(args: &EnvelopeArgs) -> anyhow::Result<(Envelopes, Vec<String>)> 
         Ok(hb) => {
             let (s3max, default) = match sigma3_max {
                 Some(v) => (v, false),
-                None => (hb.sigma_ci / 4.0, true),
+                None => (envelope::default_sigma3_max(hb), true),
             };
             let top = s3.iter().fold(0.0f64, |a, &b| a.max(b));
             if s3max > top * (1.0 + 1e-9) {
@@ -284,21 +284,41 @@ pub fn format_table(args: &EnvelopeArgs, env: &Envelopes) -> String {
         );
     }
 
-    let _ =
-        writeln!(s, "\n  {:>5} {:>10} {:>10} {:>10} {:>10}", "row", "σ3 (MPa)", "σ1 (MPa)", "MC σ1", "HB σ1");
+    let _ = writeln!(
+        s,
+        "\n  {:>5} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "row", "σ3 (MPa)", "σ1 (MPa)", "MC σ1", "HB σ1", "local mi"
+    );
+    let local = local_mi(env);
     for i in 0..s3.len() {
         let hb = env.hb.as_ref().map_or("–".to_string(), |hb| sig(mpa(hb.sigma1(s3[i]))));
         let _ = writeln!(
             s,
-            "  {:>5} {:>10} {:>10} {:>10} {:>10}",
+            "  {:>5} {:>10} {:>10} {:>10} {:>10} {:>10}",
             env.sigma3.rows[i],
             sig(mpa(s3[i])),
             sig(mpa(s1[i])),
             sig(mpa(mc.sigma1(s3[i]))),
-            hb
+            hb,
+            local[i].map_or("–".to_string(), sig)
+        );
+    }
+    if env.hb.is_ok() {
+        let _ = writeln!(
+            s,
+            "  local mi = (σci/σ3)·[((σ1 − σ3)/σci)² − 1] with the fitted σci: it falls with σ3 on a concave \
+             envelope, rises on a convex one"
         );
     }
     s
+}
+
+/// The local mi of each test with the fitted σci (none without a Hoek-Brown fit, or at σ3 = 0).
+fn local_mi(env: &Envelopes) -> Vec<Option<f64>> {
+    match &env.hb {
+        Ok(hb) => envelope::local_mi(hb.sigma_ci, &env.sigma3.values, &env.sigma1.values),
+        Err(_) => vec![None; env.sigma3.values.len()],
+    }
 }
 
 fn unit_json(c: &Column) -> Value {
@@ -313,6 +333,7 @@ pub fn to_json(args: &EnvelopeArgs, env: &Envelopes) -> Value {
     let mc = &env.mc;
     let (s3, s1) = (&env.sigma3.values, &env.sigma1.values);
     let hb = env.hb.as_ref().ok();
+    let local = local_mi(env);
     let data: Vec<Value> = (0..s3.len())
         .map(|i| {
             json!({
@@ -321,6 +342,7 @@ pub fn to_json(args: &EnvelopeArgs, env: &Envelopes) -> Value {
                 "sigma1_mpa": mpa(s1[i]),
                 "mohr_coulomb_sigma1_mpa": mpa(mc.sigma1(s3[i])),
                 "hoek_brown_sigma1_mpa": hb.map(|hb| mpa(hb.sigma1(s3[i]))),
+                "local_mi": local[i],
             })
         })
         .collect();
