@@ -71,8 +71,14 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     let calibrated = pool
         .install(|| calibrate(&cf.problem, &lab, &mut journal, &mut observe))
         .with_context(|| format!("the calibration of {} failed", args.file.display()))?;
-    let material_text =
-        calibration_report::material_file(&cf.material_text, &cf.ties, &cf.path, &cf.problem, &calibrated)?;
+    let material_text = calibration_report::material_file(
+        &cf.material_text,
+        &cf.material,
+        &cf.ties,
+        &cf.path,
+        &cf.problem,
+        &calibrated,
+    )?;
     let calibration_text =
         std::fs::read_to_string(&cf.path).with_context(|| format!("cannot read {}", cf.path.display()))?;
     calibration_report::write(

@@ -18,7 +18,7 @@ use crate::test_file::{
 };
 use crate::toml_errors::{FileError, Source, quantity};
 use crate::units::Kind;
-use rockdem_lab::calibration::driver::{Budget, Problem, Varied};
+use rockdem_lab::calibration::driver::{Budget, Problem, Search, Varied};
 use rockdem_lab::calibration::parameter::{Parameter, Quantity, Ties, apply};
 use rockdem_lab::calibration::target::{Property, Target};
 use rockdem_lab::calibration::virtual_lab::VirtualLab;
@@ -51,11 +51,11 @@ pub struct CalibrationFile {
 }
 
 /// The top-level keys.
-const TOP_KEYS: [&str; 8] =
-    ["material", "seeds", "budget", "stages", "parameters", "targets", "specimens", "loading"];
+const TOP_KEYS: [&str; 9] =
+    ["material", "seeds", "budget", "search", "stages", "parameters", "targets", "specimens", "loading"];
 
 /// The keys of `[targets]`: the laboratory values, then the envelope's confinements.
-const TARGET_KEYS: [&str; 11] = [
+const TARGET_KEYS: [&str; 13] = [
     "ucs",
     "youngs_modulus",
     "poissons_ratio",
@@ -66,6 +66,8 @@ const TARGET_KEYS: [&str; 11] = [
     "friction_angle",
     "sigma_ci",
     "mi",
+    "equivalent_cohesion",
+    "equivalent_friction_angle",
     "envelope_sigma3",
 ];
 
@@ -79,6 +81,8 @@ const EVALUATIONS: usize = 60;
 const STAGE_ITERATIONS: usize = 4;
 /// Default relative tolerance that ends a stage.
 const STAGE_TOLERANCE: f64 = 0.02;
+/// Default fraction of the budget the global search keeps for the polish.
+const POLISH: f64 = 0.25;
 
 type Value<'i> = Spanned<DeValue<'i>>;
 
@@ -110,10 +114,19 @@ pub fn load(path: &Path) -> Result<CalibrationFile, FileError> {
     let budget = budget(&src, sub_table(&src, root, "budget", "budget")?)?;
     let (stage_iterations, stage_tolerance) = stages(&src, sub_table(&src, root, "stages", "stages")?)?;
     let varied = parameters(&src, root, &material, &ties, &material_path)?;
+    let search = search(&src, sub_table(&src, root, "search", "search")?, varied.len())?;
     let (targets, envelope_sigma3) = targets(&src, root)?;
     let lab = virtual_lab(&src, root)?;
-    let problem =
-        Problem { varied, targets, envelope_sigma3, seeds, budget, stage_iterations, stage_tolerance };
+    let problem = Problem {
+        varied,
+        targets,
+        envelope_sigma3,
+        seeds,
+        budget,
+        stage_iterations,
+        stage_tolerance,
+        search,
+    };
     Ok(CalibrationFile {
         path: path.to_path_buf(),
         material_path,
@@ -268,6 +281,58 @@ fn stages(src: &Source<'_>, table: Option<&DeTable<'_>>) -> Result<(usize, f64),
     Ok((iterations, tolerance))
 }
 
+/// `[search]`: the global search (the default: a design of 2d + 1 evaluations for d varied
+/// parameters, a quarter of the budget for the polish, seed 1) or the staged start.
+fn search(src: &Source<'_>, table: Option<&DeTable<'_>>, d: usize) -> Result<Search, FileError> {
+    let (mut global, mut design, mut polish, mut seed) = (true, 2 * d + 1, POLISH, 1);
+    if let Some(t) = table {
+        unknown_keys(src, t, "search", &["strategy", "design", "polish", "seed"])?;
+        if let Some(v) = t.get("strategy") {
+            global = match string(src, v, "search.strategy")? {
+                "global" => true,
+                "staged" => false,
+                _ => {
+                    return Err(src.at(
+                        v.span(),
+                        "search.strategy",
+                        "expected \"global\" or \"staged\"".into(),
+                    ));
+                }
+            };
+        }
+        for key in ["design", "polish", "seed"] {
+            if !global && t.get(key).is_some() {
+                let path = format!("search.{key}");
+                let v = t.get(key).expect("just seen");
+                return Err(src.at(
+                    v.span(),
+                    &path,
+                    "only the global search takes it: expected strategy = \"global\"".into(),
+                ));
+            }
+        }
+        if let Some(v) = t.get("design") {
+            let n = whole(src, v, "search.design", 1, "a whole number of design evaluations >= 1")?;
+            design = usize::try_from(n)
+                .map_err(|_| src.at(v.span(), "search.design", "expected fewer evaluations".into()))?;
+        }
+        if let Some(v) = t.get("polish") {
+            polish = quantity(src, v, "search.polish", Kind::Dimensionless)?;
+            if !(0.0..1.0).contains(&polish) {
+                return Err(src.at(
+                    v.span(),
+                    "search.polish",
+                    "expected a fraction of the budget in [0, 1), e.g. 0.25".into(),
+                ));
+            }
+        }
+        if let Some(v) = t.get("seed") {
+            seed = whole(src, v, "search.seed", 0, "a seed: a whole number >= 0")?;
+        }
+    }
+    Ok(if global { Search::Global { design, polish, seed } } else { Search::Staged })
+}
+
 /// The unit kind a parameter's bounds are read in.
 fn kind(q: Quantity) -> Kind {
     match q {
@@ -359,6 +424,15 @@ fn parameters(
         };
         if varied.iter().any(|(w, _)| w.parameter == p) {
             return Err(src.at_key(key_at, &path, "given twice: expected each parameter once".into()));
+        }
+        let both = [Parameter::TensileStrength, Parameter::TensileFraction];
+        if both.contains(&p) && varied.iter().any(|(w, _)| both.contains(&w.parameter) && w.parameter != p) {
+            return Err(src.at_key(
+                key_at,
+                &path,
+                "flat_joint.tensile_fraction sets flat_joint.tensile_strength: expected one of the two"
+                    .into(),
+            ));
         }
         let Some(start) = p.get(material) else {
             return Err(src.at_key(
@@ -472,6 +546,8 @@ fn scalar_target(key: &str) -> Option<(Property, Kind, bool)> {
         "friction_angle" => (Property::FrictionAngle, Kind::Angle, false),
         "sigma_ci" => (Property::SigmaCi, Kind::Pressure, false),
         "mi" => (Property::Mi, Kind::Dimensionless, false),
+        "equivalent_cohesion" => (Property::EquivalentCohesion, Kind::Pressure, false),
+        "equivalent_friction_angle" => (Property::EquivalentFrictionAngle, Kind::Angle, false),
         _ => return None,
     })
 }
@@ -482,6 +558,9 @@ fn envelope_points(p: &Property) -> Option<(usize, &'static str)> {
     match p {
         Property::Cohesion | Property::FrictionAngle => Some((2, "the Mohr-Coulomb fit")),
         Property::SigmaCi | Property::Mi => Some((3, "the Hoek-Brown fit")),
+        Property::EquivalentCohesion | Property::EquivalentFrictionAngle => {
+            Some((3, "the Hoek-Brown fit behind the equivalent Mohr-Coulomb"))
+        }
         _ => None,
     }
 }

@@ -11,8 +11,9 @@ use rockdem_analysis::envelope::{self, HoekBrown, MohrCoulomb};
 use rockdem_lab::atomic::write_atomic;
 use rockdem_lab::calibration::driver::{Calibrated, Problem, Stop};
 use rockdem_lab::calibration::journal::EvaluationRecord;
-use rockdem_lab::calibration::parameter::{Parameter, Quantity, Ties};
+use rockdem_lab::calibration::parameter::{self, Parameter, Quantity, Ties};
 use rockdem_lab::calibration::target::{Property, Target};
+use rockdem_lab::material::Material;
 use serde::Serialize;
 use std::fmt::Write;
 use std::path::Path;
@@ -77,9 +78,10 @@ pub struct TargetDisplay {
 pub struct Accuracy {
     /// Per target, in the calibration's order.
     pub targets: Vec<TargetRow>,
-    /// Mean over the targets of |error %|, unweighted, as papers report it.
+    /// Mean over the targets of |error %|, unweighted, as papers report it; targets of weight
+    /// 0 (reported beside the objective, not in it) are left out.
     pub mean_abs_error_percent: f64,
-    /// Largest |error %|.
+    /// Largest |error %| of the targets of weight > 0.
     pub max_abs_error_percent: f64,
 }
 
@@ -111,7 +113,7 @@ impl Accuracy {
                 }
             })
             .collect();
-        let abs: Vec<f64> = rows.iter().map(|r| r.error_percent.abs()).collect();
+        let abs: Vec<f64> = rows.iter().filter(|r| r.weight > 0.0).map(|r| r.error_percent.abs()).collect();
         let mean = if abs.is_empty() { 0.0 } else { abs.iter().sum::<f64>() / abs.len() as f64 };
         let max = abs.iter().copied().fold(0.0, f64::max);
         Accuracy { targets: rows, mean_abs_error_percent: mean, max_abs_error_percent: max }
@@ -130,6 +132,7 @@ pub fn calibrated_values(problem: &Problem, calibrated: &Calibrated) -> Vec<(Par
 /// is made from.
 pub fn material_file(
     start_text: &str,
+    start: &Material,
     ties: &Ties,
     calibration_file: &Path,
     problem: &Problem,
@@ -141,7 +144,8 @@ pub fn material_file(
         targets: problem.targets.len(),
         mean_abs_error_percent: accuracy.mean_abs_error_percent,
     };
-    material_writer::calibrated_material(start_text, &calibrated_values(problem, calibrated), ties, &origin)
+    let values = parameter::file_values(start, ties, &calibrated_values(problem, calibrated));
+    material_writer::calibrated_material(start_text, &values, ties, &origin)
 }
 
 /// Writes the outputs of a calibration into `dir` (created if needed), each atomically:
@@ -165,7 +169,7 @@ pub fn write(dir: &Path, inputs: &Inputs) -> anyhow::Result<()> {
     let envelope_stem = dir.join("envelope");
     if peaks.laboratory.len() >= 2 {
         let lines = figures::criterion_lines(&peaks.model, peaks.model_mc.as_ref(), peaks.model_hb.as_ref());
-        plots::envelope_plot(&peaks.model, &peaks.laboratory, &lines, &envelope_stem)?;
+        plots::envelope_plot(&peaks.model, &peaks.model_sd, &peaks.laboratory, &lines, &envelope_stem)?;
     } else {
         for ext in ["png", "svg"] {
             let path = dir.join(format!("envelope.{ext}"));
@@ -192,7 +196,7 @@ fn target_unit(p: &Property) -> (&'static str, f64) {
     match p {
         Property::YoungsModulus => ("GPa", 1e9),
         Property::PoissonsRatio | Property::Mi => ("", 1.0),
-        Property::FrictionAngle => ("deg", DEGREE),
+        Property::FrictionAngle | Property::EquivalentFrictionAngle => ("deg", DEGREE),
         _ => ("MPa", 1e6),
     }
 }
@@ -242,6 +246,8 @@ fn with_unit(v: f64, unit: &str) -> String {
 struct Peaks {
     laboratory: Vec<(f64, f64)>,
     model: Vec<(f64, f64)>,
+    /// The standard deviation over the seeds of each model peak.
+    model_sd: Vec<f64>,
     laboratory_mc: Option<MohrCoulomb>,
     laboratory_hb: Option<HoekBrown>,
     model_mc: Option<MohrCoulomb>,
@@ -253,7 +259,7 @@ impl Peaks {
         let targets = &problem.targets;
         let has_zero =
             targets.iter().any(|t| matches!(t.property, Property::Peak { sigma3 } if sigma3 == 0.0));
-        let mut pairs: Vec<(f64, f64, f64)> = targets
+        let mut pairs: Vec<(f64, f64, f64, f64)> = targets
             .iter()
             .enumerate()
             .filter_map(|(k, t)| {
@@ -262,19 +268,30 @@ impl Peaks {
                     Property::Ucs if !has_zero => 0.0,
                     _ => return None,
                 };
-                Some((sigma3, t.value, best.achieved.get(k).copied().flatten()?))
+                let sd = best.spread.get(k).copied().flatten().unwrap_or(f64::NAN);
+                Some((sigma3, t.value, best.achieved.get(k).copied().flatten()?, sd))
             })
             .collect();
         pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
         let laboratory: Vec<(f64, f64)> = pairs.iter().map(|p| (p.0, p.1)).collect();
         let model: Vec<(f64, f64)> = pairs.iter().map(|p| (p.0, p.2)).collect();
+        let model_sd: Vec<f64> = pairs.iter().map(|p| p.3).collect();
         let fits = |pts: &[(f64, f64)]| {
             let (s3, s1): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
             (envelope::mohr_coulomb(&s3, &s1).ok(), envelope::hoek_brown(&s3, &s1).ok())
         };
         let (laboratory_mc, laboratory_hb) = fits(&laboratory);
         let (model_mc, model_hb) = fits(&model);
-        Peaks { laboratory, model, laboratory_mc, laboratory_hb, model_mc, model_hb }
+        Peaks { laboratory, model, model_sd, laboratory_mc, laboratory_hb, model_mc, model_hb }
+    }
+
+    /// The local mi of each peak (with its own Hoek-Brown σci), laboratory and model.
+    fn local_mi(&self) -> (Vec<Option<f64>>, Vec<Option<f64>>) {
+        let local = |pts: &[(f64, f64)], hb: Option<&HoekBrown>| {
+            let (s3, s1): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+            hb.map_or(vec![None; pts.len()], |h| envelope::local_mi(h.sigma_ci, &s3, &s1))
+        };
+        (local(&self.laboratory, self.laboratory_hb.as_ref()), local(&self.model, self.model_hb.as_ref()))
     }
 }
 
@@ -327,6 +344,10 @@ struct EnvelopeSummary<'a> {
     sigma3_pa: Vec<f64>,
     laboratory_sigma1_pa: Vec<f64>,
     model_sigma1_pa: Vec<f64>,
+    /// Standard deviation over the seeds of each model peak.
+    model_sigma1_sd_pa: Vec<f64>,
+    laboratory_local_mi: Vec<Option<f64>>,
+    model_local_mi: Vec<Option<f64>>,
     laboratory: Fits<'a>,
     model: Fits<'a>,
 }
@@ -394,6 +415,9 @@ impl<'a> Summary<'a> {
             sigma3_pa: peaks.laboratory.iter().map(|p| p.0).collect(),
             laboratory_sigma1_pa: peaks.laboratory.iter().map(|p| p.1).collect(),
             model_sigma1_pa: peaks.model.iter().map(|p| p.1).collect(),
+            model_sigma1_sd_pa: peaks.model_sd.clone(),
+            laboratory_local_mi: peaks.local_mi().0,
+            model_local_mi: peaks.local_mi().1,
             laboratory: Fits {
                 mohr_coulomb: peaks.laboratory_mc.as_ref(),
                 hoek_brown: peaks.laboratory_hb.as_ref(),
@@ -443,6 +467,8 @@ fn property_label(t: &Target) -> String {
         Property::FrictionAngle => "Mohr-Coulomb friction angle φ".into(),
         Property::SigmaCi => "Hoek-Brown σci".into(),
         Property::Mi => "Hoek-Brown mi".into(),
+        Property::EquivalentCohesion => "equivalent Mohr-Coulomb c' (σ3 ≤ σci/4)".into(),
+        Property::EquivalentFrictionAngle => "equivalent Mohr-Coulomb φ' (σ3 ≤ σci/4)".into(),
     };
     let unit = match target_unit(&t.property).0 {
         "" => String::new(),
@@ -604,8 +630,31 @@ fn envelope_table(html: &mut String, peaks: &Peaks) {
     if lh.is_some() || mh.is_some() {
         line("Hoek-Brown σci (MPa)", lh.map(|h| h.sigma_ci * 1e-6), mh.map(|h| h.sigma_ci * 1e-6));
         line("Hoek-Brown mi", lh.map(|h| h.mi), mh.map(|h| h.mi));
+        let equivalent =
+            |h: &HoekBrown| envelope::equivalent_mohr_coulomb(h, envelope::default_sigma3_max(h));
+        let (le, me) = (lh.map(equivalent), mh.map(equivalent));
+        line(
+            "equivalent Mohr-Coulomb c' (MPa), σ3 ≤ σci/4",
+            le.as_ref().map(|e| e.cohesion * 1e-6),
+            me.as_ref().map(|e| e.cohesion * 1e-6),
+        );
+        line(
+            "equivalent Mohr-Coulomb φ' (°)",
+            le.as_ref().map(|e| e.phi.to_degrees()),
+            me.as_ref().map(|e| e.phi.to_degrees()),
+        );
+        let (lab_mi, model_mi) = peaks.local_mi();
+        for ((s3, _), (l, m)) in peaks.laboratory.iter().zip(lab_mi.into_iter().zip(model_mi)) {
+            if *s3 > 0.0 {
+                line(&format!("local mi at σ3 = {} MPa", sig(s3 * 1e-6)), l, m);
+            }
+        }
     }
     html.push_str("</table>\n");
+    html.push_str(
+        "<p>Local mi = (σci/σ3)·[((σ1 − σ3)/σci)² − 1], each series with its own σci: it falls with σ3 \
+         on a concave envelope (a steep start, a flat tail) and rises on a convex one.</p>\n",
+    );
 }
 
 /// The varied parameters: start → calibrated, within the bounds.

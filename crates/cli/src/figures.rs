@@ -116,7 +116,7 @@ pub fn envelope_with(
     hb: Option<&HoekBrown>,
     out_stem: &Path,
 ) -> anyhow::Result<()> {
-    plots::envelope_plot(points, &[], &criterion_lines(points, mc, hb), out_stem)
+    plots::envelope_plot(points, &[], &[], &criterion_lines(points, mc, hb), out_stem)
 }
 
 /// [`envelope_with`] the Mohr-Coulomb and Hoek-Brown fits of `points`, each drawn when it can

@@ -60,6 +60,17 @@ pub fn calibrated_material(
         for q in std::iter::once(p).chain(ties.followers(p)) {
             let written = written_value(v, q.quantity())?;
             set(&mut doc, q.key(), written.clone())?;
+            if q == Parameter::SlitFraction {
+                // The bonded joints are the rest: the file's fractions must sum to one.
+                let gapped = value_at(&doc, "flat_joint.gapped_fraction")?
+                    .and_then(|g| g.as_float().or(g.as_integer().map(|i| i as f64)))
+                    .unwrap_or(0.0);
+                set(
+                    &mut doc,
+                    "flat_joint.bonded_fraction",
+                    written_value(1.0 - gapped - v, Quantity::Number)?,
+                )?;
+            }
             if q == Parameter::LinearModulus {
                 linear_modulus_changed = true;
                 if ties.wall_modulus && value_at(&doc, "wall.effective_modulus")?.is_some() {

@@ -6,6 +6,7 @@ use proptest::prelude::*;
 use rockdem::calibration_file::{self, CalibrationFile};
 use rockdem::material_file;
 use rockdem::toml_errors::FileError;
+use rockdem_lab::calibration::driver::Search;
 use rockdem_lab::calibration::parameter::{Parameter, Ties};
 use rockdem_lab::calibration::target::{Property, Target};
 use rockdem_lab::machines::brazilian::BrazilianSettings;
@@ -234,6 +235,8 @@ fn defaults_fill_in_what_a_small_file_leaves_out() {
     assert_eq!(p.seeds, [1]);
     assert_eq!((p.budget.evaluations, p.budget.wall_clock_s), (60, None));
     assert_eq!((p.stage_iterations, p.stage_tolerance), (4, 0.02));
+    // The global search with a design of 2d + 1 = 3 evaluations for the one parameter.
+    assert_eq!(p.search, Search::Global { design: 3, polish: 0.25, seed: 1 });
     assert_eq!(c.lab.compression_shape, Shape::Rectangle { width: 0.053, height: 0.125 });
     assert_eq!(c.lab.compression, CompressionSettings::default());
 }
@@ -306,7 +309,64 @@ envelope_sigma3 = ["0 MPa", "0.5 MPa", "1 MPa", "2 MPa", "4 MPa"]"#,
     assert_eq!(p.envelope_sigma3, [0.0, 0.5e6, 1e6, 2e6, 4e6]);
 }
 
+#[test]
+fn the_table_4_targets_read_as_the_equivalent_mohr_coulomb() {
+    let text = edit(
+        SMALL,
+        "ucs = \"12.4 MPa\"",
+        r#"equivalent_cohesion = "2.881 MPa"
+equivalent_friction_angle = "42.77 deg"
+envelope_sigma3 = ["0 MPa", "1 MPa", "4 MPa"]"#,
+    );
+    let p = load(&text).unwrap_or_else(|e| panic!("{e}")).problem;
+    let props: Vec<Property> = p.targets.iter().map(|t| t.property).collect();
+    assert_eq!(props, [Property::EquivalentCohesion, Property::EquivalentFrictionAngle]);
+    assert!(close(p.targets[1].value, 42.77f64.to_radians()));
+    // The Hoek-Brown fit behind them needs three confinements.
+    let two = edit(&text, r#"["0 MPa", "1 MPa", "4 MPa"]"#, r#"["0 MPa", "4 MPa"]"#);
+    refused(&two, &["equivalent_cohesion", "at least 3", "Hoek-Brown"]);
+}
+
+#[test]
+fn the_search_table_is_read_and_checked() {
+    let with = |table: &str| format!("{SMALL}\n[search]\n{table}\n");
+    let p = load(&with("strategy = \"global\"\ndesign = 9\npolish = 0.5\nseed = 4")).unwrap().problem;
+    assert_eq!(p.search, Search::Global { design: 9, polish: 0.5, seed: 4 });
+    let p = load(&with("strategy = \"staged\"")).unwrap().problem;
+    assert_eq!(p.search, Search::Staged);
+    let text = with("strategy = \"random\"");
+    at_line_of(
+        &refused(&text, &["search.strategy", "\"random\"", "\"global\" or \"staged\""]),
+        &text,
+        "random",
+    );
+    refused(&with("strategy = \"staged\"\ndesign = 5"), &["search.design", "only the global search"]);
+    refused(&with("polish = 1"), &["search.polish", "[0, 1)"]);
+    refused(&with("design = 0"), &["search.design", ">= 1"]);
+    refused(&with("iterations = 3"), &["search", "iterations", "strategy"]);
+}
+
 // --- Parameters ---------------------------------------------------------------------------
+
+#[test]
+fn the_tensile_fraction_starts_at_the_materials_and_excludes_the_tensile_strength() {
+    let text = edit(
+        SMALL,
+        r#""flat_joint.cohesion" = ["2 MPa", "30 MPa"]"#,
+        r#""flat_joint.tensile_fraction" = [0.05, 1]"#,
+    );
+    let p = load(&text).unwrap_or_else(|e| panic!("{e}")).problem;
+    // The published set: σc 3.6 MPa, c 7.15 MPa, φb 49.5°.
+    let want = 3.6 * 49.5f64.to_radians().tan() / 7.15;
+    assert!(close(p.varied[0].start, want), "{} against {want}", p.varied[0].start);
+    let both =
+        edit(&text, "[targets]", "\"flat_joint.tensile_strength\" = [\"1 MPa\", \"10 MPa\"]\n[targets]");
+    at_line_of(
+        &refused(&both, &["flat_joint.tensile_strength", "one of the two"]),
+        &both,
+        "\"flat_joint.tensile_strength\"",
+    );
+}
 
 #[test]
 fn an_unknown_parameter_lists_the_valid_ones() {

@@ -10,9 +10,9 @@ use paths::scratch;
 use rockdem::calibration_report::{self, Inputs, MATERIAL_FILE};
 use rockdem::material_file;
 use rockdem::material_writer::{Origin, calibrated_material, quantity_text};
-use rockdem_lab::calibration::driver::{Budget, Calibrated, Problem, Stop, Varied};
+use rockdem_lab::calibration::driver::{Budget, Calibrated, Problem, Search, Stop, Varied};
 use rockdem_lab::calibration::journal::EvaluationRecord;
-use rockdem_lab::calibration::parameter::{Parameter, Quantity, Ties, apply};
+use rockdem_lab::calibration::parameter::{self, Parameter, Quantity, Ties, apply};
 use rockdem_lab::calibration::target::{Property, Target};
 use rockdem_lab::material::Material;
 use serde_json::Value;
@@ -67,6 +67,40 @@ fn quantities_are_written_in_their_natural_units() {
     // A value off any round number takes the digits it needs to read back within 1e-6.
     assert_eq!(quantity_text(7.831_428_571e9, Quantity::Pressure), "7.83143 GPa");
     assert_eq!(quantity_text(1.000_001_49e9, Quantity::Pressure), "1.000001 GPa");
+}
+
+/// A tensile fraction is written as the tensile strength it makes (the file has no fraction
+/// key), and a slit fraction with the bonded fraction that keeps the fractions summing to one:
+/// the file reads back as the material the calibration tested.
+#[test]
+fn derived_parameters_are_written_as_the_material_file_values_they_make() {
+    let start = parse(EXAMPLE);
+    let ties = Ties::of(&start);
+    let values = [
+        (Parameter::Cohesion, 11.0e6),
+        (Parameter::TensileFraction, 0.12),
+        (Parameter::FrictionAngle, 22f64.to_radians()),
+        (Parameter::SlitFraction, 0.15),
+    ];
+    let written = parameter::file_values(&start, &ties, &values);
+    let text = calibrated_material(EXAMPLE, &written, &ties, &origin()).unwrap();
+    assert!(!text.contains("tensile_fraction"), "{text}");
+    let back = parse(&text);
+    let want = apply(&start, &ties, &values);
+    let sigma_c = 0.12 * 11.0e6 / 22f64.to_radians().tan();
+    for (p, expected) in [
+        (Parameter::TensileStrength, sigma_c),
+        (Parameter::TensileFraction, 0.12),
+        (Parameter::SlitFraction, 0.15),
+        (Parameter::Cohesion, 11.0e6),
+    ] {
+        let (got, applied) = (p.get(&back).unwrap(), p.get(&want).unwrap());
+        assert!(
+            close(got, expected, 1e-6) && close(applied, expected, 1e-12),
+            "{}: {got}, {applied}",
+            p.key()
+        );
+    }
 }
 
 #[test]
@@ -224,6 +258,7 @@ fn problem(targets: Vec<Target>) -> Problem {
         budget: Budget { evaluations: 40, wall_clock_s: Some(3600.0) },
         stage_iterations: 4,
         stage_tolerance: 0.02,
+        search: Search::Staged,
     }
 }
 
@@ -286,7 +321,7 @@ fn write(
     let c = calibrated(&p);
     let ties = Ties::of(&parse(EXAMPLE));
     let path = Path::new("calibrations/synthetic.toml");
-    let material = calibration_report::material_file(EXAMPLE, &ties, path, &p, &c).unwrap();
+    let material = calibration_report::material_file(EXAMPLE, &parse(EXAMPLE), &ties, path, &p, &c).unwrap();
     let inputs = Inputs {
         calibration_file: path,
         calibration_text: CALIBRATION,

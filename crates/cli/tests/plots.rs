@@ -107,14 +107,22 @@ fn envelope_renders_png_and_svg() {
     let points = [(0.0, 60e6), (5e6, 85e6), (10e6, 105e6), (20e6, 140e6)];
     let fit: Vec<(f64, f64)> = (0..=25).map(|i| (i as f64 * 1e6, 62e6 + 4.0 * i as f64 * 1e6)).collect();
     let dir = scratch("envelope");
-    envelope_plot(&points, &[], &[("Mohr-Coulomb".to_string(), fit.clone())], &dir.join("envelope")).unwrap();
+    envelope_plot(&points, &[], &[], &[("Mohr-Coulomb".to_string(), fit.clone())], &dir.join("envelope"))
+        .unwrap();
     check_png(&dir.join("envelope.png"));
     check_svg(&dir.join("envelope.svg"), &["σ3 (MPa)", "σ1 (MPa)", "Mohr-Coulomb", "tests"]);
     // Beside laboratory peaks, the tests are the virtual ones.
     let lab = [(0.0, 58e6), (10e6, 108e6)];
-    envelope_plot(&points, &lab, &[("Mohr-Coulomb".to_string(), fit)], &dir.join("against")).unwrap();
+    envelope_plot(&points, &[], &lab, &[("Mohr-Coulomb".to_string(), fit.clone())], &dir.join("against"))
+        .unwrap();
     check_png(&dir.join("against.png"));
     check_svg(&dir.join("against.svg"), &["laboratory", "virtual tests"]);
+    // With the seeds' spread, each virtual test gets an error bar: one more line per point.
+    let sd = [2e6, 3e6, 0.0, 4e6];
+    envelope_plot(&points, &sd, &lab, &[("Mohr-Coulomb".to_string(), fit)], &dir.join("bars")).unwrap();
+    let lines = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap().matches("<polyline").count();
+    assert_eq!(lines("bars.svg"), lines("against.svg") + 3, "a bar for each point with a spread");
+    check_svg(&dir.join("bars.svg"), &["mean ± sd over the seeds"]);
     std::fs::remove_dir_all(dir).unwrap();
 }
 

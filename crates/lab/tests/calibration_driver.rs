@@ -4,7 +4,7 @@
 //! calibration is refused.
 
 use rockdem_lab::calibration::driver::{
-    Budget, CalibrationError, Lab, LabFailure, Problem, Stop, Varied, calibrate,
+    Budget, CalibrationError, Lab, LabFailure, Problem, Search, Stop, Varied, calibrate,
 };
 use rockdem_lab::calibration::journal::{Entry, EvaluationRecord, Journal};
 use rockdem_lab::calibration::parameter::Parameter;
@@ -105,6 +105,7 @@ fn problem(evaluations: usize) -> Problem {
         budget: Budget { evaluations, wall_clock_s: None },
         stage_iterations: 4,
         stage_tolerance: 0.01,
+        search: Search::Staged,
     }
 }
 

@@ -9,6 +9,7 @@ use super::*;
 /// two series are told apart. Writes `<out_stem>.png` and `<out_stem>.svg`.
 pub fn envelope_plot(
     points: &[(f64, f64)],
+    errors: &[f64],
     laboratory: &[(f64, f64)],
     lines: &[(String, Vec<(f64, f64)>)],
     out_stem: &Path,
@@ -16,6 +17,12 @@ pub fn envelope_plot(
     let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
     let to_mpa = |p: &(f64, f64)| (p.0 / MPA, p.1 / MPA);
     let fig = EnvelopeFigure {
+        bars: points
+            .iter()
+            .zip(errors)
+            .filter(|(p, e)| finite(p) && e.is_finite() && **e > 0.0)
+            .map(|(p, e)| (p.0 / MPA, (p.1 - e) / MPA, (p.1 + e) / MPA))
+            .collect(),
         points: points.iter().filter(finite).map(to_mpa).collect(),
         laboratory: laboratory.iter().filter(finite).map(to_mpa).collect(),
         lines: lines
@@ -29,6 +36,8 @@ pub fn envelope_plot(
 /// What [`envelope_plot`] draws, in MPa.
 struct EnvelopeFigure<'a> {
     points: Vec<(f64, f64)>,
+    /// Error bars of the points: σ3 and σ1 ± one standard deviation over the seeds.
+    bars: Vec<(f64, f64, f64)>,
     laboratory: Vec<(f64, f64)>,
     lines: Vec<(&'a str, Vec<(f64, f64)>)>,
 }
@@ -59,7 +68,18 @@ impl EnvelopeFigure<'_> {
                 .label("laboratory")
                 .legend(move |(x, y)| EmptyElement::at((x + 10, y)) + square());
         }
-        let label = if self.laboratory.is_empty() { "tests" } else { "virtual tests" };
+        chart
+            .draw_series(
+                self.bars
+                    .iter()
+                    .map(|&(x, lo, hi)| PathElement::new(vec![(x, lo), (x, hi)], BLUE.stroke_width(2))),
+            )
+            .map_err(plot_err)?;
+        let label = match (self.laboratory.is_empty(), self.bars.is_empty()) {
+            (true, _) => "tests",
+            (false, true) => "virtual tests",
+            (false, false) => "virtual tests (mean ± sd over the seeds)",
+        };
         chart
             .draw_series(self.points.iter().map(|&p| Circle::new(p, 6, BLUE.filled())))
             .map_err(plot_err)?

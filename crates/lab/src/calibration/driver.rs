@@ -1,5 +1,10 @@
-//! The calibration driver: the practitioners' staged start, then a joint Nelder-Mead
-//! refinement of all targets, with every test cached in the journal.
+//! The calibration driver: a start (the practitioners' staged start, or a global search), then
+//! a joint Nelder-Mead refinement of all targets, with every test cached in the journal.
+//!
+//! Global search ([`Search::Global`]): a maximin Latin hypercube over the whole box
+//! ([`super::design`]), then proposals from Kriging models of each measured property
+//! ([`super::kriging`]) until the budget kept for the polish is reached, then Nelder-Mead from
+//! the best point found. See [`Session::global`].
 //!
 //! Staged start (brief §7.4; domain notes): tension (σc → tensile strength), elasticity
 //! (E* → E, κ* → ν), compressive strength (c → UCS), friction (φb → the most confined peak).
@@ -64,6 +69,25 @@ pub struct Problem {
     pub stage_iterations: usize,
     /// A stage ends once each of its targets is within this relative error.
     pub stage_tolerance: f64,
+    /// How the refinement is started.
+    pub search: Search,
+}
+
+/// Where the joint Nelder-Mead refinement starts from.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Search {
+    /// The practitioners' staged start from the material's values: cheap, local.
+    Staged,
+    /// A global search over the whole box: a space-filling design, then Kriging-guided
+    /// proposals; the refinement polishes its best point.
+    Global {
+        /// Evaluations of the space-filling design.
+        design: usize,
+        /// Fraction of the budget (evaluations and wall clock) kept for the polish.
+        polish: f64,
+        /// Seed of the design and of the proposals' candidate points.
+        seed: u64,
+    },
 }
 
 /// Runs virtual tests for a parameter set: the driver's only access to the model, so that a
@@ -198,10 +222,104 @@ struct Session<'a> {
 impl Session<'_> {
     fn run(&mut self) -> Result<Stop, Halt> {
         let mut x: Vec<f64> = self.problem.varied.iter().map(|v| v.start).collect();
-        for (stage, pairs) in stages(self.problem) {
-            x = self.stage(stage, &pairs, x)?;
+        match self.problem.search {
+            Search::Staged => {
+                for (stage, pairs) in stages(self.problem) {
+                    x = self.stage(stage, &pairs, x)?;
+                }
+            }
+            Search::Global { design, polish, seed } => x = self.global(design, polish, seed)?,
         }
         self.refine(x)
+    }
+
+    /// The global search: `design` evaluations of a maximin Latin hypercube over the unit
+    /// cube of the varied parameters (log-scaled between their bounds), then one proposal at a
+    /// time from Kriging models, until `1 − polish` of the budget is used. Returns the best
+    /// complete point, where the polish starts.
+    ///
+    /// Each measured property (the mean over the seeds, in logarithms) gets its own Kriging
+    /// model: the properties are smooth in the parameters while the objective, a sum of
+    /// squares of them, is not, and each property informs every target it enters. A proposal
+    /// minimises an optimistic objective: each property is taken, within β predicted standard
+    /// deviations of its mean, at the value nearest its target (a lower confidence bound, Cox &
+    /// John 1997, on each term). β falls from 2 to 0 over the proposals, from exploring the
+    /// box to refining the best region; points already measured are not proposed again.
+    fn global(&mut self, design: usize, polish: f64, seed: u64) -> Result<Vec<f64>, Halt> {
+        let p = self.problem;
+        let all: Vec<usize> = (0..p.targets.len()).collect();
+        let d = p.varied.len();
+        let start: Vec<f64> = p.varied.iter().map(|v| to_unit(v, v.start)).collect();
+        let mut points = vec![start];
+        points.extend(super::design::latin_hypercube(design.saturating_sub(1), d, seed));
+        for u in &points {
+            self.evaluate("design", &from_unit(&p.varied, u), &all)?;
+        }
+        let evaluations = ((1.0 - polish) * p.budget.evaluations as f64).floor() as usize;
+        let wall_clock = p.budget.wall_clock_s.map(|w| (1.0 - polish) * w);
+        let proposals = evaluations.saturating_sub(self.history.len()).max(1);
+        let mut k = 0;
+        while self.history.len() < evaluations && wall_clock.is_none_or(|w| self.elapsed() < w) {
+            let beta = 2.0 * (1.0 - k as f64 / proposals as f64).max(0.0);
+            let Some(u) = self.propose(beta, seed.wrapping_add(1 + k as u64)) else { break };
+            self.evaluate("search", &from_unit(&p.varied, &u), &all)?;
+            k += 1;
+        }
+        self.history
+            .iter()
+            .filter(|r| r.complete)
+            .min_by(|a, b| a.objective.total_cmp(&b.objective))
+            .map(|r| r.x.clone())
+            .ok_or(Halt::Failed(CalibrationError::NothingComplete))
+    }
+
+    /// The next point of the global search: the minimum of the optimistic objective over a
+    /// seeded Latin hypercube of candidates and the measured points, each of the best few
+    /// polished by Nelder-Mead on the models. `None` when no model can be fitted.
+    fn propose(&self, beta: f64, seed: u64) -> Option<Vec<f64>> {
+        let p = self.problem;
+        let measured: Vec<&EvaluationRecord> = self.history.iter().filter(|r| r.failed.is_none()).collect();
+        let models: Vec<Option<super::kriging::Kriging>> = (0..p.targets.len())
+            .map(|k| {
+                let (u, y): (Vec<Vec<f64>>, Vec<f64>) = measured
+                    .iter()
+                    .filter_map(|r| {
+                        let a = r.achieved[k].filter(|a| *a > 0.0)?;
+                        Some((p.varied.iter().zip(&r.x).map(|(v, &x)| to_unit(v, x)).collect(), a.ln()))
+                    })
+                    .unzip();
+                super::kriging::Kriging::fit(&u, &y)
+            })
+            .collect();
+        if models.iter().any(Option::is_none) {
+            return None;
+        }
+        let models: Vec<super::kriging::Kriging> = models.into_iter().flatten().collect();
+        let surrogate = Surrogate { targets: &p.targets, models: &models, beta };
+        let d = p.varied.len();
+        let taken: Vec<Vec<f64>> = self
+            .history
+            .iter()
+            .map(|r| p.varied.iter().zip(&r.x).map(|(v, &x)| to_unit(v, x)).collect())
+            .collect();
+        let mut candidates = super::design::latin_hypercube(PROPOSAL_CANDIDATES, d, seed);
+        candidates.extend(taken.iter().cloned());
+        let mut scored: Vec<(f64, Vec<f64>)> =
+            candidates.into_iter().map(|u| (surrogate.at(&u), u)).collect();
+        scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let fresh = |u: &[f64]| taken.iter().all(|t| super::design::distance(t, u) > MIN_SPACING);
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        for (_, u) in scored.iter().take(POLISHED_CANDIDATES) {
+            let polished = surrogate.minimise(u).unwrap_or_else(|| u.clone());
+            for v in [polished, u.clone()] {
+                let value = surrogate.at(&v);
+                if fresh(&v) && best.as_ref().is_none_or(|(b, _)| value < *b) {
+                    best = Some((value, v));
+                }
+            }
+        }
+        // Every good candidate was measured already: take the best unmeasured one.
+        best.map(|(_, u)| u).or_else(|| scored.into_iter().map(|(_, u)| u).find(|u| fresh(u)))
     }
 
     /// The targets measured by the tests that `targets` need.
@@ -384,6 +502,13 @@ impl Session<'_> {
     }
 }
 
+/// Candidate points of each proposal of the global search.
+const PROPOSAL_CANDIDATES: usize = 2000;
+/// Of those, how many are polished by Nelder-Mead on the surrogate.
+const POLISHED_CANDIDATES: usize = 4;
+/// A proposal closer than this (in the unit cube) to a measured point is not made.
+const MIN_SPACING: f64 = 0.02;
+
 /// Largest change of a parameter in one secant step (a factor of 2).
 const MAX_STEP: f64 = std::f64::consts::LN_2;
 /// The initial simplex moves each parameter by this factor from the staged start.
@@ -475,18 +600,30 @@ fn property(p: &Property, sigma3: &[f64], result: impl Fn(TestId) -> TestResult)
         Property::BrazilianStrength => Some(result(TestId::Brazilian).peak),
         Property::DirectTensionStrength => Some(result(TestId::DirectTension).peak),
         Property::Peak { sigma3 } => Some(result(TestId::Compression { sigma3 }).peak),
-        Property::Cohesion | Property::FrictionAngle | Property::SigmaCi | Property::Mi => {
+        _ => {
             let s1: Vec<f64> =
                 sigma3.iter().map(|&s| result(TestId::Compression { sigma3: s }).peak).collect();
-            match p {
-                Property::Cohesion => envelope::mohr_coulomb(sigma3, &s1).ok().map(|m| m.cohesion),
-                Property::FrictionAngle => envelope::mohr_coulomb(sigma3, &s1).ok().map(|m| m.phi),
-                Property::SigmaCi => envelope::hoek_brown(sigma3, &s1).ok().map(|h| h.sigma_ci),
-                _ => envelope::hoek_brown(sigma3, &s1).ok().map(|h| h.mi),
-            }
+            envelope_property(p, sigma3, &s1)
         }
     }
     .filter(|v| v.is_finite())
+}
+
+/// An envelope property of a biaxial series, read as `rockdem envelope` reads a laboratory
+/// file: least-squares Mohr-Coulomb and Hoek-Brown, and the equivalent Mohr-Coulomb of the
+/// Hoek-Brown fit up to the default σ3max.
+pub fn envelope_property(p: &Property, sigma3: &[f64], sigma1: &[f64]) -> Option<f64> {
+    let hb = || envelope::hoek_brown(sigma3, sigma1).ok();
+    let equivalent = || hb().map(|h| envelope::equivalent_mohr_coulomb(&h, envelope::default_sigma3_max(&h)));
+    match p {
+        Property::Cohesion => envelope::mohr_coulomb(sigma3, sigma1).ok().map(|m| m.cohesion),
+        Property::FrictionAngle => envelope::mohr_coulomb(sigma3, sigma1).ok().map(|m| m.phi),
+        Property::SigmaCi => hb().map(|h| h.sigma_ci),
+        Property::Mi => hb().map(|h| h.mi),
+        Property::EquivalentCohesion => equivalent().map(|e| e.cohesion),
+        Property::EquivalentFrictionAngle => equivalent().map(|e| e.phi),
+        _ => None,
+    }
 }
 
 /// Mean and sample standard deviation (0 for one value).
@@ -512,6 +649,62 @@ pub fn objective(targets: &[Target], achieved: &[Option<f64>]) -> f64 {
 /// A parameter value as a coordinate in [0, 1], logarithmic between the bounds.
 fn to_unit(v: &Varied, x: f64) -> f64 {
     (x / v.lower).ln() / (v.upper / v.lower).ln()
+}
+
+/// The parameter values at a point of the unit cube (held in it).
+fn from_unit(varied: &[Varied], u: &[f64]) -> Vec<f64> {
+    varied.iter().zip(u).map(|(v, &u)| v.lower * (v.upper / v.lower).powf(u.clamp(0.0, 1.0))).collect()
+}
+
+/// The global search's view of the objective: Kriging models of the log of each target's
+/// property, and the optimism β (in predicted standard deviations).
+struct Surrogate<'a> {
+    targets: &'a [Target],
+    models: &'a [super::kriging::Kriging],
+    beta: f64,
+}
+
+impl Surrogate<'_> {
+    /// The optimistic objective at `u`: each property at the value within β standard
+    /// deviations of its prediction that is nearest its target.
+    fn at(&self, u: &[f64]) -> f64 {
+        let achieved: Vec<Option<f64>> = self
+            .targets
+            .iter()
+            .zip(self.models)
+            .map(|(t, m)| {
+                let p = m.predict(u);
+                let spread = self.beta * p.sd;
+                Some(t.value.ln().clamp(p.mean - spread, p.mean + spread).exp())
+            })
+            .collect();
+        let outside: f64 = u.iter().map(|&x| (x - x.clamp(0.0, 1.0)).powi(2)).sum();
+        objective(self.targets, &achieved) + outside
+    }
+
+    /// A local minimum of [`Surrogate::at`] from `u`, by Nelder-Mead, held in the unit cube.
+    fn minimise(&self, u: &[f64]) -> Option<Vec<f64>> {
+        let mut simplex = vec![u.to_vec()];
+        for i in 0..u.len() {
+            let mut v = u.to_vec();
+            v[i] += if v[i] < 0.9 { 0.05 } else { -0.05 };
+            simplex.push(v);
+        }
+        let solver = NelderMead::new(simplex).with_sd_tolerance(1e-10).ok()?;
+        let result = Executor::new(SurrogateCost(self), solver).configure(|c| c.max_iters(300)).run().ok()?;
+        result.state.best_param.map(|v| v.iter().map(|x| x.clamp(0.0, 1.0)).collect())
+    }
+}
+
+struct SurrogateCost<'s, 'a>(&'s Surrogate<'a>);
+
+impl CostFunction for SurrogateCost<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, u: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        Ok(self.0.at(u))
+    }
 }
 
 /// Nelder-Mead's view of the calibration: the objective of all targets at a point of the
@@ -547,7 +740,10 @@ impl CostFunction for Cost<'_, '_> {
             })
             .collect();
         match self.session.borrow_mut().evaluate("refinement", &x, &self.all) {
-            Ok(r) => Ok(r.objective + penalty),
+            // An evaluation missing a target (a test that gave no value) scores only the rest,
+            // which would look better than it is.
+            Ok(r) if r.complete => Ok(r.objective + penalty),
+            Ok(_) => Ok(f64::INFINITY),
             Err(h) => {
                 *self.halt.borrow_mut() = Some(h);
                 Ok(f64::INFINITY)

@@ -22,6 +22,15 @@ pub enum Parameter {
     FlatJointFriction,
     /// `flat_joint.installation_gap` g_i (m): more joints, a higher UCS/σt.
     InstallationGap,
+    /// `flat_joint.tensile_fraction` f: σc = f·c/tan φb, the tensile strength as a fraction
+    /// of the normal stress at which an element's shear strength c + σ·tan φb would reach
+    /// zero. Above f = 1 (σc > c/tan φb) an element under tension fails in shear first, so σc
+    /// no longer matters: varying f in (0, 1] in place of σc removes that inert direction. Not
+    /// a material-file key: the calibrated file gets `flat_joint.tensile_strength`.
+    TensileFraction,
+    /// `flat_joint.slit_fraction`: the slit (unbonded, no gap) joints; the bonded fraction
+    /// takes the rest beside the gapped joints. More unbonded contacts raise mi (Wu & Xu 2016).
+    SlitFraction,
     /// `linear.effective_modulus` (Pa) of unbonded grain contacts.
     LinearModulus,
     /// `linear.stiffness_ratio` of unbonded grain contacts.
@@ -45,14 +54,16 @@ pub enum Quantity {
 
 impl Parameter {
     /// Every parameter, in the order of the practitioners' sequence.
-    pub const ALL: [Parameter; 10] = [
+    pub const ALL: [Parameter; 12] = [
         Parameter::TensileStrength,
+        Parameter::TensileFraction,
         Parameter::FlatJointModulus,
         Parameter::FlatJointStiffnessRatio,
         Parameter::Cohesion,
         Parameter::FrictionAngle,
         Parameter::FlatJointFriction,
         Parameter::InstallationGap,
+        Parameter::SlitFraction,
         Parameter::LinearModulus,
         Parameter::LinearStiffnessRatio,
         Parameter::LinearFriction,
@@ -68,6 +79,8 @@ impl Parameter {
             Parameter::FrictionAngle => "flat_joint.friction_angle",
             Parameter::FlatJointFriction => "flat_joint.friction",
             Parameter::InstallationGap => "flat_joint.installation_gap",
+            Parameter::TensileFraction => "flat_joint.tensile_fraction",
+            Parameter::SlitFraction => "flat_joint.slit_fraction",
             Parameter::LinearModulus => "linear.effective_modulus",
             Parameter::LinearStiffnessRatio => "linear.stiffness_ratio",
             Parameter::LinearFriction => "linear.friction",
@@ -89,6 +102,8 @@ impl Parameter {
             Parameter::FrictionAngle => Quantity::Angle,
             Parameter::InstallationGap => Quantity::Length,
             Parameter::FlatJointStiffnessRatio
+            | Parameter::TensileFraction
+            | Parameter::SlitFraction
             | Parameter::FlatJointFriction
             | Parameter::LinearStiffnessRatio
             | Parameter::LinearFriction => Quantity::Number,
@@ -115,8 +130,21 @@ impl Parameter {
                 Parameter::Cohesion => f.cohesion.mean,
                 Parameter::FrictionAngle => f.props.friction_angle,
                 Parameter::FlatJointFriction => f.props.friction,
+                Parameter::TensileFraction => {
+                    f.tensile_strength.mean * f.props.friction_angle.tan() / f.cohesion.mean
+                }
+                Parameter::SlitFraction => 1.0 - f.bonded_fraction - f.gapped_fraction,
                 _ => f.installation_gap,
             }),
+        }
+    }
+
+    /// The material-file key that holds its value: itself, or for the tensile fraction the
+    /// tensile strength it sets.
+    pub fn file_parameter(self) -> Parameter {
+        match self {
+            Parameter::TensileFraction => Parameter::TensileStrength,
+            p => p,
         }
     }
 }
@@ -170,7 +198,10 @@ impl Ties {
 /// reader refuses them.
 pub fn apply(start: &Material, ties: &Ties, values: &[(Parameter, f64)]) -> Material {
     let mut m = start.clone();
-    for &(p, v) in values {
+    // The tensile fraction is relative to c and φb, so it is set once they are.
+    let (relative, absolute): (Vec<_>, Vec<_>) =
+        values.iter().partition(|(p, _)| *p == Parameter::TensileFraction);
+    for &(p, v) in absolute.iter().chain(&relative) {
         for q in std::iter::once(p).chain(ties.followers(p)) {
             set(&mut m, q, v);
             if q == Parameter::LinearModulus && ties.wall_modulus {
@@ -201,8 +232,28 @@ fn set(m: &mut Material, p: Parameter, v: f64) {
                 }
                 Parameter::FrictionAngle => f.props.friction_angle = v,
                 Parameter::FlatJointFriction => f.props.friction = v,
+                Parameter::TensileFraction => {
+                    let sigma_c = v * f.cohesion.mean / f.props.friction_angle.tan();
+                    f.tensile_strength.mean = sigma_c;
+                    f.props.tensile_strength = sigma_c;
+                }
+                Parameter::SlitFraction => f.bonded_fraction = 1.0 - f.gapped_fraction - v,
                 _ => f.installation_gap = v,
             }
         }
     }
+}
+
+/// The calibrated values as material-file values: each `(parameter, value)` of `values` at the
+/// key that holds it ([`Parameter::file_parameter`]), read back from the material they make,
+/// so a tensile fraction is written as the tensile strength it gave.
+pub fn file_values(start: &Material, ties: &Ties, values: &[(Parameter, f64)]) -> Vec<(Parameter, f64)> {
+    let m = apply(start, ties, values);
+    values
+        .iter()
+        .map(|&(p, v)| {
+            let q = p.file_parameter();
+            (q, if q == p { v } else { q.get(&m).unwrap_or(v) })
+        })
+        .collect()
 }

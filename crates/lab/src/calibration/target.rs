@@ -26,6 +26,11 @@ pub enum Property {
     SigmaCi,
     /// Hoek-Brown mi of the biaxial series.
     Mi,
+    /// Cohesion c' (Pa) of the equivalent Mohr-Coulomb of the series' Hoek-Brown fit over
+    /// σ3 ≤ σci/4 (Hoek, Carranza-Torres & Corkum 2002), as `rockdem envelope` reads it.
+    EquivalentCohesion,
+    /// Friction angle φ' (rad) of the same equivalent Mohr-Coulomb.
+    EquivalentFrictionAngle,
 }
 
 /// A virtual test of an evaluation.
@@ -56,6 +61,8 @@ impl Property {
             Property::FrictionAngle => "friction_angle".into(),
             Property::SigmaCi => "sigma_ci".into(),
             Property::Mi => "mi".into(),
+            Property::EquivalentCohesion => "equivalent_cohesion".into(),
+            Property::EquivalentFrictionAngle => "equivalent_friction_angle".into(),
         }
     }
 
@@ -68,10 +75,21 @@ impl Property {
             Property::BrazilianStrength => vec![TestId::Brazilian],
             Property::DirectTensionStrength => vec![TestId::DirectTension],
             Property::Peak { sigma3 } => vec![TestId::Compression { sigma3 }],
-            Property::Cohesion | Property::FrictionAngle | Property::SigmaCi | Property::Mi => {
-                sigma3.iter().map(|&s| TestId::Compression { sigma3: s }).collect()
-            }
+            _ => sigma3.iter().map(|&s| TestId::Compression { sigma3: s }).collect(),
         }
+    }
+
+    /// Whether it is read from the envelope of the biaxial series (c, φ, σci, mi, c', φ').
+    pub fn is_envelope(&self) -> bool {
+        matches!(
+            self,
+            Property::Cohesion
+                | Property::FrictionAngle
+                | Property::SigmaCi
+                | Property::Mi
+                | Property::EquivalentCohesion
+                | Property::EquivalentFrictionAngle
+        )
     }
 }
 
