@@ -7,6 +7,7 @@ mod paths;
 use paths::{examples, scratch};
 
 use rockdem::calibration_file;
+use rockdem_lab::calibration::driver::envelope_property;
 use rockdem_lab::calibration::target::Property;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -55,19 +56,43 @@ fn the_example_calibrates_against_the_laboratory_data() {
     let LabData { properties, peaks } = lab_data();
     let lab = |name: &str| properties.iter().find(|(n, _)| n == name).unwrap().1;
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    // The envelope targets are the laboratory series read as `rockdem envelope` reads it,
+    // written to 5 significant digits in the example.
+    let (s3, s1): (Vec<f64>, Vec<f64>) = peaks.iter().copied().unzip();
+    let envelope = |p: Property| envelope_property(&p, &s3, &s1).unwrap();
     let mut seen_peaks = Vec::new();
+    let mut table4 = 0;
     for t in &cf.problem.targets {
         match t.property {
             Property::Ucs => assert!(close(t.value, lab("ucs"))),
             Property::YoungsModulus => assert!(close(t.value, lab("youngs_modulus"))),
             Property::PoissonsRatio => assert!(close(t.value, lab("poissons_ratio"))),
-            Property::BrazilianStrength => assert!(close(t.value, lab("brazilian_tensile_strength"))),
-            Property::Peak { sigma3 } => seen_peaks.push((sigma3, t.value)),
+            // Direct tension stands for the laboratory's Brazilian strength, as in the
+            // published calibration.
+            Property::DirectTensionStrength => {
+                assert_eq!(t.name, "brazilian_strength");
+                assert!(close(t.value, lab("brazilian_tensile_strength")));
+            }
+            Property::Peak { sigma3 } => {
+                assert_eq!(t.weight, 0.0, "the peaks are reported beside the eight, not fitted");
+                seen_peaks.push((sigma3, t.value));
+            }
+            p @ (Property::SigmaCi
+            | Property::Mi
+            | Property::EquivalentCohesion
+            | Property::EquivalentFrictionAngle) => {
+                let want = envelope(p);
+                assert!((t.value - want).abs() <= 1e-4 * want, "{p:?}: {} against {want}", t.value);
+                table4 += 1;
+            }
             p => panic!("unexpected target {p:?}"),
         }
     }
-    assert_eq!(seen_peaks.len(), peaks.len());
-    for ((s3, s1), (l3, l1)) in seen_peaks.iter().zip(&peaks) {
+    assert_eq!(table4, 4);
+    assert_eq!(cf.problem.envelope_sigma3, s3);
+    // The UCS is the σ3 = 0 test; the confined peaks are the rest.
+    assert_eq!(seen_peaks.len(), peaks.len() - 1);
+    for ((s3, s1), (l3, l1)) in seen_peaks.iter().zip(&peaks[1..]) {
         assert!(close(*s3 + 1.0, *l3 + 1.0) && close(*s1, *l1), "{s3} {s1} vs {l3} {l1}");
     }
     assert!(cf.material_path.ends_with("materials/synthetic-rock.toml"));
