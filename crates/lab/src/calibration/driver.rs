@@ -243,8 +243,9 @@ impl Session<'_> {
     /// squares of them, is not, and each property informs every target it enters. A proposal
     /// minimises an optimistic objective: each property is taken, within β predicted standard
     /// deviations of its mean, at the value nearest its target (a lower confidence bound, Cox &
-    /// John 1997, on each term). β falls from 2 to 0 over the proposals, from exploring the
-    /// box to refining the best region; points already measured are not proposed again.
+    /// John 1997, on each term). β falls from 2 to 0 as the search's budget is used (the
+    /// larger of its evaluation and wall-clock fractions), from exploring the box to refining
+    /// the best region; points already measured are not proposed again.
     fn global(&mut self, design: usize, polish: f64, seed: u64) -> Result<Vec<f64>, Halt> {
         let p = self.problem;
         let all: Vec<usize> = (0..p.targets.len()).collect();
@@ -255,12 +256,22 @@ impl Session<'_> {
         for u in &points {
             self.evaluate("design", &from_unit(&p.varied, u), &all)?;
         }
+        // The search's share of the budget, in evaluations and in wall-clock time. Time is
+        // read from the journalled evaluations, not the clock, so a resumed search takes the
+        // path the killed one took.
         let evaluations = ((1.0 - polish) * p.budget.evaluations as f64).floor() as usize;
         let wall_clock = p.budget.wall_clock_s.map(|w| (1.0 - polish) * w);
-        let proposals = evaluations.saturating_sub(self.history.len()).max(1);
+        let now = |s: &Self| s.history.last().map_or(0.0, |r| r.elapsed_s);
+        let (n0, t0) = (self.history.len(), now(self));
         let mut k = 0;
-        while self.history.len() < evaluations && wall_clock.is_none_or(|w| self.elapsed() < w) {
-            let beta = 2.0 * (1.0 - k as f64 / proposals as f64).max(0.0);
+        loop {
+            let by_count = (self.history.len() - n0) as f64 / evaluations.saturating_sub(n0).max(1) as f64;
+            let by_time = wall_clock.map_or(0.0, |w| (now(self) - t0) / (w - t0).max(f64::MIN_POSITIVE));
+            let used = by_count.max(by_time);
+            if used >= 1.0 {
+                break;
+            }
+            let beta = 2.0 * (1.0 - used);
             let Some(u) = self.propose(beta, seed.wrapping_add(1 + k as u64)) else { break };
             self.evaluate("search", &from_unit(&p.varied, &u), &all)?;
             k += 1;
