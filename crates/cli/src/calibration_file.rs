@@ -113,8 +113,12 @@ pub fn load(path: &Path) -> Result<CalibrationFile, FileError> {
     let seeds = seeds(&src, root)?;
     let budget = budget(&src, sub_table(&src, root, "budget", "budget")?)?;
     let (stage_iterations, stage_tolerance) = stages(&src, sub_table(&src, root, "stages", "stages")?)?;
-    let varied = parameters(&src, root, &material, &ties, &material_path)?;
-    let search = search(&src, sub_table(&src, root, "search", "search")?, varied.len())?;
+    let search_table = sub_table(&src, root, "search", "search")?;
+    let staged = search_table
+        .and_then(|t| t.get("strategy"))
+        .is_some_and(|v| matches!(v.get_ref(), DeValue::String(s) if s == "staged"));
+    let varied = parameters(&src, root, &material, &ties, &material_path, staged)?;
+    let search = search(&src, search_table, varied.len())?;
     let (targets, envelope_sigma3) = targets(&src, root)?;
     let lab = virtual_lab(&src, root)?;
     let problem = Problem {
@@ -392,6 +396,7 @@ fn parameters(
     material: &Material,
     ties: &Ties,
     material_path: &Path,
+    start_inside: bool,
 ) -> Result<Vec<Varied>, FileError> {
     let example = "e.g. \"flat_joint.effective_modulus\" = [\"3 GPa\", \"15 GPa\"]";
     let Some(table) = sub_table(src, root, "parameters", "parameters")? else {
@@ -488,13 +493,13 @@ fn parameters(
                 ),
             ));
         }
-        if !(lower..=upper).contains(&start) {
+        if start_inside && !(lower..=upper).contains(&start) {
             return Err(src.at(
                 v.span(),
                 &path,
                 format!(
                     "the material's value {} (in {}) is outside the bounds [{}, {}]: expected bounds that \
-                     hold the starting value",
+                     hold the starting value (the staged start starts there)",
                     show(q, start),
                     material_path.display(),
                     show(q, lower),

@@ -435,13 +435,16 @@ proptest! {
         refused(&text, &["parameters.flat_joint.cohesion", "lower bound > 0", "log space"]);
     }
 
-    /// Bounds that leave out the material's cohesion (7.15 MPa) are refused, with it and them.
+    /// With the staged start, bounds that leave out the material's cohesion (7.15 MPa) are
+    /// refused, with it and them; a global search takes them.
     #[test]
-    fn bounds_must_hold_the_start(lower in 7.2f64..20.0, width in 0.1f64..10.0) {
+    fn staged_bounds_must_hold_the_start(lower in 7.2f64..20.0, width in 0.1f64..10.0) {
         let upper = lower + width;
         let text = edit(SMALL, "[\"2 MPa\", \"30 MPa\"]", &format!("[\"{lower} MPa\", \"{upper} MPa\"]"));
+        let staged = format!("{text}\n[search]\nstrategy = \"staged\"\n");
         let want = ["parameters.flat_joint.cohesion", "the material's value 7.15 MPa", "outside the bounds"];
-        refused(&text, &want);
+        refused(&staged, &want);
+        prop_assert!(load(&text).is_ok());
     }
 
     /// Any positive finite laboratory value is taken as written, in SI.
@@ -472,16 +475,22 @@ proptest! {
 
 #[test]
 fn a_start_outside_the_bounds_names_the_value_and_the_bounds() {
+    // The staged start starts at the material's values, so they must be in the box.
     let text = edit(
         SMALL,
         "\"flat_joint.cohesion\" = [\"2 MPa\", \"30 MPa\"]",
         "\"flat_joint.effective_modulus\" = [\"7 GPa\", \"15 GPa\"]",
     );
+    let staged = format!("{text}\n[search]\nstrategy = \"staged\"\n");
     let e = refused(
-        &text,
+        &staged,
         &["parameters.flat_joint.effective_modulus", "6.45 GPa", "[7 GPa, 15 GPa]", "synthetic-rock.toml"],
     );
-    at_line_of(&e, &text, "flat_joint.effective_modulus");
+    at_line_of(&e, &staged, "flat_joint.effective_modulus");
+    // A global search covers its box whatever the start: the material's value is kept as
+    // the start (for the report) and left out of the design.
+    let p = load(&text).unwrap_or_else(|e| panic!("{e}")).problem;
+    assert_eq!(p.varied[0].start, 6.45e9);
 }
 
 #[test]

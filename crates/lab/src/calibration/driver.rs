@@ -39,7 +39,7 @@ pub struct Varied {
     pub lower: f64,
     /// Upper bound (SI), > `lower`.
     pub upper: f64,
-    /// Starting value (SI), within the bounds.
+    /// Starting value (SI): the material's; within the bounds for the staged start.
     pub start: f64,
 }
 
@@ -233,8 +233,9 @@ impl Session<'_> {
         self.refine(x)
     }
 
-    /// The global search: `design` evaluations of a maximin Latin hypercube over the unit
-    /// cube of the varied parameters (log-scaled between their bounds), then one proposal at a
+    /// The global search: `design` evaluations, the start (when it is inside the bounds) and
+    /// a maximin Latin hypercube over the unit cube of the varied parameters (log-scaled
+    /// between their bounds), then one proposal at a
     /// time from Kriging models, until `1 − polish` of the budget is used. Returns the best
     /// complete point, where the polish starts.
     ///
@@ -250,9 +251,13 @@ impl Session<'_> {
         let p = self.problem;
         let all: Vec<usize> = (0..p.targets.len()).collect();
         let d = p.varied.len();
+        // The starting material is the first point of the design when it is inside the box.
         let start: Vec<f64> = p.varied.iter().map(|v| to_unit(v, v.start)).collect();
-        let mut points = vec![start];
-        points.extend(super::design::latin_hypercube(design.saturating_sub(1), d, seed));
+        let mut points: Vec<Vec<f64>> = Vec::new();
+        if start.iter().all(|u| (0.0..=1.0).contains(u)) {
+            points.push(start);
+        }
+        points.extend(super::design::latin_hypercube(design - points.len().min(design), d, seed));
         for u in &points {
             self.evaluate("design", &from_unit(&p.varied, u), &all)?;
         }
