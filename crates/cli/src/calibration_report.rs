@@ -141,7 +141,7 @@ pub fn material_file(
     let accuracy = Accuracy::of(&problem.targets, &calibrated.best);
     let origin = Origin {
         calibration_file,
-        targets: problem.targets.len(),
+        targets: problem.targets.iter().filter(|t| t.weight > 0.0).count(),
         mean_abs_error_percent: accuracy.mean_abs_error_percent,
     };
     let values = parameter::file_values(start, ties, &calibrated_values(problem, calibrated));
