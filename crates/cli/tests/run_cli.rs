@@ -44,7 +44,10 @@ fn every_example_parses_and_validates() {
             let name = path.file_stem().unwrap().to_string_lossy().into_owned();
             seen.push(name.clone());
             let SpecimenSource::Genesis { material, shape, .. } = &tf.specimen else { panic!("{name}") };
-            assert!(material.ends_with("materials/synthetic-rock.toml"), "{name}");
+            // The main job shears the calibrated rock; the others test the published set.
+            let want =
+                if name == "direct-shear" { "synthetic-rock-calibrated.toml" } else { "synthetic-rock.toml" };
+            assert!(material.ends_with(format!("materials/{want}")), "{name}");
             assert!(tf.test.check_shape(shape).is_ok(), "{name}");
             match (name.as_str(), &tf.loading) {
                 ("ucs", Loading::Ucs(s)) => assert_eq!((s.confinement, s.acoustic), (0.0, None)),
