@@ -252,7 +252,7 @@ impl Session<'_> {
         let all: Vec<usize> = (0..p.targets.len()).collect();
         let d = p.varied.len();
         // The starting material is the first point of the design when it is inside the box.
-        let start: Vec<f64> = p.varied.iter().map(|v| to_unit(v, v.start)).collect();
+        let start = to_units(&p.varied, &p.varied.iter().map(|v| v.start).collect::<Vec<f64>>());
         let mut points: Vec<Vec<f64>> = Vec::new();
         if start.iter().all(|u| (0.0..=1.0).contains(u)) {
             points.push(start);
@@ -301,7 +301,7 @@ impl Session<'_> {
                     .iter()
                     .filter_map(|r| {
                         let a = r.achieved[k].filter(|a| *a > 0.0)?;
-                        Some((p.varied.iter().zip(&r.x).map(|(v, &x)| to_unit(v, x)).collect(), a.ln()))
+                        Some((to_units(&p.varied, &r.x), a.ln()))
                     })
                     .unzip();
                 super::kriging::Kriging::fit(&u, &y)
@@ -313,11 +313,7 @@ impl Session<'_> {
         let models: Vec<super::kriging::Kriging> = models.into_iter().flatten().collect();
         let surrogate = Surrogate { targets: &p.targets, models: &models, beta };
         let d = p.varied.len();
-        let taken: Vec<Vec<f64>> = self
-            .history
-            .iter()
-            .map(|r| p.varied.iter().zip(&r.x).map(|(v, &x)| to_unit(v, x)).collect())
-            .collect();
+        let taken: Vec<Vec<f64>> = self.history.iter().map(|r| to_units(&p.varied, &r.x)).collect();
         let mut candidates = super::design::latin_hypercube(PROPOSAL_CANDIDATES, d, seed);
         candidates.extend(taken.iter().cloned());
         let mut scored: Vec<(f64, Vec<f64>)> =
@@ -667,6 +663,11 @@ fn to_unit(v: &Varied, x: f64) -> f64 {
     (x / v.lower).ln() / (v.upper / v.lower).ln()
 }
 
+/// The point of the unit cube of parameter values `x`.
+fn to_units(varied: &[Varied], x: &[f64]) -> Vec<f64> {
+    varied.iter().zip(x).map(|(v, &x)| to_unit(v, x)).collect()
+}
+
 /// The parameter values at a point of the unit cube (held in it).
 fn from_unit(varied: &[Varied], u: &[f64]) -> Vec<f64> {
     varied.iter().zip(u).map(|(v, &u)| v.lower * (v.upper / v.lower).powf(u.clamp(0.0, 1.0))).collect()
@@ -744,17 +745,8 @@ impl CostFunction for Cost<'_, '_> {
         if self.halt.borrow().is_some() {
             return Ok(f64::INFINITY);
         }
-        let mut penalty = 0.0;
-        let x: Vec<f64> = self
-            .varied
-            .iter()
-            .zip(u)
-            .map(|(v, &u)| {
-                let c = u.clamp(0.0, 1.0);
-                penalty += (u - c).powi(2);
-                v.lower * (v.upper / v.lower).powf(c)
-            })
-            .collect();
+        let penalty: f64 = u.iter().map(|&u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
+        let x = from_unit(&self.varied, u);
         match self.session.borrow_mut().evaluate("refinement", &x, &self.all) {
             // An evaluation missing a target (a test that gave no value) scores only the rest,
             // which would look better than it is.
