@@ -26,6 +26,8 @@ const CALM_EVERY: u64 = 5;
 const CALM_CHECK: u64 = 100;
 /// Grain-scaling iterations before genesis gives up on the material pressure.
 const MAX_SCALINGS: usize = 100;
+/// Largest factor by which grain scaling boosts its linear estimate when the pressure lags.
+const MAX_GAIN: f64 = 64.0;
 /// Steps between equilibrium checks.
 const CHECK_EVERY: u64 = 100;
 /// Steps over which the vessel pressure is averaged while grain scaling.
@@ -340,12 +342,16 @@ fn scale_to_pressure(w: &mut World, m: &Material, rect: Rect) -> Result<(usize, 
     let size = rect.max - rect.min;
     let volume = size.x * size.y * m.thickness;
     let (mut steps, mut scale) = (0, 1.0);
+    // The previous unclamped step's relative error, and the gain on the linear estimate.
+    let (mut previous, mut gain): (Option<f64>, f64) = (None, 1.0);
     for k in 0..MAX_SCALINGS {
         let pressure = mean_pressure(w, rect)?;
         steps += PRESSURE_MEAN_STEPS;
-        if ((pressure - p.pressure) / p.pressure).abs() <= p.pressure_tolerance {
+        let error = (pressure - p.pressure) / p.pressure;
+        if error.abs() <= p.pressure_tolerance {
             return Ok((k, scale, pressure, steps));
         }
+        gain = next_gain(gain, previous, error);
         let parts = &w.particles;
         // Σ r k_n Φ over the touching grain pairs, and their mean overlap per Φ.
         let (mut stiffness, mut overlap, mut touching) = (0.0, 0.0, 0usize);
@@ -361,13 +367,16 @@ fn scale_to_pressure(w: &mut World, m: &Material, rect: Rect) -> Result<(usize, 
             }
         }
         // An unloaded cloud has no contact stiffness yet: grow by a small step instead.
-        let alpha = if stiffness > 0.0 { 2.0 * volume * (p.pressure - pressure) / stiffness } else { 1e-3 };
+        let alpha =
+            if stiffness > 0.0 { gain * 2.0 * volume * (p.pressure - pressure) / stiffness } else { 1e-3 };
         // Never shrink by more than half the mean overlap: a larger step opens most contacts
         // and unjams the packing, and the pressure then overshoots on the way back. At a
         // material pressure far below E* the overlaps are small (δ/R ≈ 2e-4 at 1 MPa and
         // E* = 6.45 GPa), so the linear estimate alone can step past them.
         let floor = if touching > 0 { -0.5 * overlap / touching as f64 } else { -0.05 };
-        let alpha = alpha.clamp(floor.max(-0.05), 0.05);
+        let clamped = alpha.clamp(floor.max(-0.05), 0.05);
+        previous = (clamped == alpha).then_some(error);
+        let alpha = clamped;
         scale *= 1.0 + alpha;
         for i in 0..w.particles.len() {
             let r = w.particles.radius[i];
@@ -382,6 +391,21 @@ fn scale_to_pressure(w: &mut World, m: &Material, rect: Rect) -> Result<(usize, 
         value: p.pressure_tolerance,
         expected: "a tolerance grain scaling reaches within 100 iterations",
     })
+}
+
+/// The gain on grain scaling's linear estimate after a step left the relative pressure error
+/// `error` (`previous`: the error before that step, if the step was not clamped). Frictionless
+/// grains creep apart while they settle, so near the material pressure the estimate from the
+/// contact stiffness can fall short step after step: the pressure then hangs a few per cent
+/// off while the grains grow by 1e-6 an iteration (measured: 0.97 MPa for 1 MPa over 80
+/// iterations). A step that did not halve the error doubles the gain; one that overshot resets
+/// it. A packing that converges as the estimate predicts keeps the gain at 1.
+fn next_gain(gain: f64, previous: Option<f64>, error: f64) -> f64 {
+    match previous {
+        Some(e) if e.signum() == error.signum() && error.abs() > 0.5 * e.abs() => (2.0 * gain).min(MAX_GAIN),
+        Some(e) if e.signum() == error.signum() => gain,
+        _ => 1.0,
+    }
 }
 
 /// The vessel pressure averaged over [`PRESSURE_MEAN_STEPS`] steps: right after an
@@ -465,4 +489,22 @@ fn histogram(radii: &[f64], m: &Material) -> Vec<RadiusBin> {
     (0..BINS)
         .map(|k| RadiusBin { lo: lo + k as f64 * width, hi: lo + (k + 1) as f64 * width, count: counts[k] })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{MAX_GAIN, next_gain};
+
+    #[test]
+    fn the_gain_doubles_while_the_error_lags_and_resets_on_overshoot() {
+        // Halving or better: the estimate works, the gain stays.
+        assert_eq!(next_gain(1.0, Some(-0.2), -0.06), 1.0);
+        assert_eq!(next_gain(4.0, Some(-0.2), -0.06), 4.0);
+        // Lagging: doubled, up to the cap.
+        assert_eq!(next_gain(1.0, Some(-0.03), -0.029), 2.0);
+        assert_eq!(next_gain(MAX_GAIN, Some(-0.03), -0.029), MAX_GAIN);
+        // Overshoot, or a clamped step before: back to the plain estimate.
+        assert_eq!(next_gain(8.0, Some(-0.03), 0.02), 1.0);
+        assert_eq!(next_gain(8.0, None, -0.03), 1.0);
+    }
 }

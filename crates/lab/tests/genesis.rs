@@ -9,7 +9,7 @@ use rockdem_engine::measure::{self, Region};
 use rockdem_engine::{Law, LinearProps, ParallelBondProps};
 use rockdem_lab::bonding::{ParallelBondSpec, Varying};
 use rockdem_lab::genesis::{self, genesis};
-use rockdem_lab::material::{Bonding, Material};
+use rockdem_lab::material::{Bonding, Material, SizeDistribution};
 use rockdem_lab::shape::{Shape, Zone};
 
 const SQUARE: Shape = Shape::Rectangle { width: 0.02, height: 0.02 };
@@ -46,6 +46,22 @@ fn packing_reaches_the_cloud_porosity_and_the_material_pressure() {
     let (lo, hi) = (m.grains.radius_min, m.grains.radius_max);
     assert!(r.iter().all(|&r| r >= lo * (1.0 - 1e-12) && r <= hi * (1.0 + 1e-12)));
     assert!(measure::unbalanced_ratio(&v.world) <= m.packing.ratio_limit);
+}
+
+/// A packing on which grain scaling once stalled at 0.97 MPa for 1 MPa over 85 iterations
+/// (a calibration point: linear E* 6.995 GPa, kn/ks 1.771, seed 3): the frictionless grains
+/// crept apart each iteration by as much as the stiffness estimate grew them.
+#[test]
+fn grain_scaling_reaches_the_pressure_where_the_stiffness_estimate_lags() {
+    let mut m = synthetic_rock();
+    m.linear = LinearProps { emod: 6_994_947_280.658_46, kratio: 1.771_468_771_860_550_6, ..m.linear };
+    // The spread as a material file defaults it, to the last bit: packings are chaotic.
+    m.grains.distribution =
+        SizeDistribution::Normal { sd: 0.25 * (m.grains.radius_max - m.grains.radius_min) };
+    let v = genesis::pack(&m, Shape::Rectangle { width: 0.0265, height: 0.0625 }, 3).unwrap();
+    let p_m = m.packing.pressure;
+    assert!(((v.pressure - p_m) / p_m).abs() <= m.packing.pressure_tolerance, "{}", v.pressure);
+    assert!(v.scaling_iterations < 60, "{} iterations", v.scaling_iterations);
 }
 
 /// Pearson correlation of two series.
