@@ -42,7 +42,13 @@ impl Membrane {
     }
 
     /// Chooses, in each bin of height between `bottom` and `top` (the platens), the grain
-    /// that reaches furthest out on each side.
+    /// that reaches furthest out on each side, if it reaches to within one bin of the face
+    /// (the outermost reach of all). A bin without such a grain is spanned by the chain: the
+    /// last bin under the top platen is a sliver that holds a few grains touching the platen,
+    /// anywhere along it, and a chain through one of those crossed the specimen's top. That
+    /// segment pushed its grain down through the specimen with σ3 times its length (measured:
+    /// 10 kN at 1 MPa on a 26.5 mm wide specimen) until it fell out at the bottom and the
+    /// run became unstable.
     pub fn relocate(&mut self, w: &World, bottom: f64, top: f64) {
         let bins = (((top - bottom) / self.bin).ceil() as usize).max(1);
         let p = &w.particles;
@@ -59,8 +65,9 @@ impl Membrane {
                     *slot = Some((reach, i));
                 }
             }
+            let face = best.iter().flatten().map(|&(r, _)| r).fold(f64::MIN, f64::max);
             chain.clear();
-            chain.extend(best.into_iter().flatten().map(|(_, i)| i));
+            chain.extend(best.into_iter().flatten().filter(|&(r, _)| r >= face - self.bin).map(|(_, i)| i));
         }
     }
 
@@ -133,18 +140,30 @@ mod tests {
 
     #[test]
     fn each_bin_takes_its_outermost_grain() {
-        // Two bins of 1 mm: in the lower, the disc at x = −2 mm reaches furthest left and
-        // the one at +1.5 mm (r 0.6) furthest right; the upper bin has one disc.
+        // Two bins of 1 mm: in the lower, the disc at x = −1.2 mm reaches furthest left and
+        // the one at +1 mm (r 0.6) furthest right, both to 1.6 mm; the upper bin has one
+        // disc, reaching 0.7 mm: within a bin of both faces.
         let w = world(&[
-            (-2e-3, 0.2e-3, 0.4e-3),
+            (-1.2e-3, 0.2e-3, 0.4e-3),
             (0.0, 0.5e-3, 0.5e-3),
-            (1.5e-3, 0.8e-3, 0.6e-3),
-            (0.0, 1.5e-3, 0.5e-3),
+            (1.0e-3, 0.8e-3, 0.6e-3),
+            (0.0, 1.5e-3, 0.7e-3),
         ]);
         let mut m = Membrane::new(1e-3);
         m.relocate(&w, 0.0, 2e-3);
         assert_eq!(m.chain(0), [0, 3]);
         assert_eq!(m.chain(1), [2, 3]);
+    }
+
+    #[test]
+    fn a_bin_without_a_grain_on_the_face_is_spanned() {
+        // A 4 mm wide row and, in the top bin, one grain in the middle only: it reaches
+        // 1.8 mm short of either face, so neither chain takes it.
+        let w = world(&[(-1.5e-3, 0.5e-3, 0.5e-3), (1.5e-3, 0.5e-3, 0.5e-3), (0.0, 1.2e-3, 0.2e-3)]);
+        let mut m = Membrane::new(1e-3);
+        m.relocate(&w, 0.0, 1.4e-3);
+        assert_eq!(m.chain(0), [0]);
+        assert_eq!(m.chain(1), [1]);
     }
 
     proptest! {
