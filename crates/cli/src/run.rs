@@ -177,6 +177,13 @@ fn run_file(args: &RunArgs, tf: &TestFile, material: Option<Material>) -> anyhow
         for w in &outcome.summary.quasi_static.warnings {
             eprintln!("warning: {w}{at}");
         }
+        let c = &outcome.summary.conditions;
+        if let (Some(0.0), Some(along)) = (c.get("central_split"), c.get("split_origin_along_over_r")) {
+            eprintln!(
+                "warning: the split started {along:.2} R from the centre along the loaded diameter, beyond the \
+                 central half: invalid by the ISRM method (its strength is the tensile stress at the centre){at}"
+            );
+        }
         if let Some(rc) = check
             && !rc.ok()
         {
@@ -434,6 +441,11 @@ fn result_table(tf: &TestFile, jobs: &[Job], results: &[(Outcome, Option<RateChe
         for (k, &v) in &sum.moduli {
             let (name, value) = format_keyed(k, v);
             row(&mut s, &name, value);
+        }
+        if let Some(along) = sum.conditions.get("split_origin_along_over_r") {
+            let valid =
+                if sum.conditions.get("central_split") == Some(&1.0) { "central" } else { "off-centre" };
+            row(&mut s, "split origin", format!("{along:.2} R from the centre ({valid}, ISRM)"));
         }
         let c = &sum.cracks;
         row(

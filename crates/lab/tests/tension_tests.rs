@@ -166,6 +166,10 @@ fn brazilian_and_direct_tension_fail_after_a_peak() {
     let share = near as f64 / braz.cracks.len() as f64;
     println!("brazilian: {near} of {} cracks within D/4 of the loaded diameter", braz.cracks.len());
     assert!(share > 0.6, "only {:.0} % of the cracks lie within D/4 of the loaded diameter", 100.0 * share);
+    // ... and from the centre (ISRM 1978): the run-up to the peak lies in the central half.
+    let along = m.conditions["split_origin_along_over_r"];
+    println!("brazilian: split origin {along:.2} R from the centre");
+    assert_eq!(m.conditions["central_split"], 1.0, "split origin {along:.2} R");
 
     let dt = run_tension(BAR, &DirectTensionSettings::default());
     let m = &dt.summary;

@@ -7,6 +7,7 @@ use super::outcome::{Outcome, Progress, Summary};
 use super::record::{Cracks, History};
 use super::seating::Seating;
 use super::servo::Servo;
+use super::split_origin::split_origin;
 use crate::acoustic::AcousticSettings;
 use crate::check::{check, fraction, positive, record_every, wrong_shape};
 use crate::shape::Shape;
@@ -246,6 +247,12 @@ pub fn run(
     conditions.insert("seating_ratio".into(), seated.ratio);
     conditions.insert("post_peak_reached".into(), if failed.post_peak_reached { 1.0 } else { 0.0 });
     conditions.insert("grains".into(), w.particles.len() as f64);
+    let cracks_before_peak = failed.peak.at.cracks;
+    if let Some(o) = split_origin(&cracks.events, cracks_before_peak, DVec2::ZERO, 0.5 * diameter) {
+        conditions.insert("split_origin_along_over_r".into(), o.along);
+        conditions.insert("split_origin_across_over_r".into(), o.across);
+        conditions.insert("central_split".into(), if o.central { 1.0 } else { 0.0 });
+    }
     let summary = Summary {
         test: "brazilian".into(),
         seed: specimen.report.seed,
@@ -253,7 +260,7 @@ pub fn run(
         moduli: BTreeMap::new(),
         conditions,
         cracks: cracks.counts,
-        cracks_before_peak: failed.peak.at.cracks,
+        cracks_before_peak,
         steps: failed.steps,
         timestep_s: dt,
         wall_clock_s: start.elapsed().as_secs_f64(),

@@ -17,3 +17,4 @@ pub mod quasi_static;
 pub mod record;
 mod seating;
 pub mod servo;
+pub mod split_origin;
