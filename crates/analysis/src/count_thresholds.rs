@@ -20,6 +20,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::count_rates;
 use crate::segmented::{self, Segmented};
 
 /// Why a count-threshold analysis could not run. Each variant names the offending index,
@@ -51,8 +52,9 @@ pub enum AnalysisError {
 /// Settings of [`count_thresholds`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CountOptions {
-    /// Largest number of segments BIC may choose (default 4: flat, stable growth, unstable
-    /// growth, plus one spare for a burst or closure).
+    /// Largest number of segments BIC may choose (default 6, the most the fit takes: flat,
+    /// stable growth and unstable growth, plus a burst and its return and a spike before the
+    /// peak).
     pub max_segments: usize,
     /// Minimum points per segment; 0 (the default) means `max(5, n/50)` with n the number of
     /// points up to the peak, so that a segment is never a handful of points of noise.
@@ -70,17 +72,29 @@ pub struct CountOptions {
     /// (default 0.25). Relative to the rise rather than to `s_{j−1}`, because before CI the
     /// count is nearly flat and `s_{j−1} ≈ 0` would make a multiplicative tolerance vanish.
     pub burst_tolerance: f64,
+    /// ... and when that return to the earlier rate lasts at least this fraction of the
+    /// abscissa up to the peak (default 0.15): a burst is followed by sustained growth at the
+    /// earlier rate well before the peak, so a jump whose return runs into the peak is an
+    /// acceleration, never a burst.
+    pub burst_return: f64,
+    /// CD's segment must be steeper than the stable stage's mean rate (from CI to the
+    /// segment) by at least this fraction (default 0.5): the random-walk error of a
+    /// cumulative count makes a segmented fit split the stable stage into pieces whose rates
+    /// differ by up to about 35 %, and such a marginal rise is not the second acceleration.
+    pub cd_min_rise: f64,
 }
 
 impl Default for CountOptions {
     fn default() -> Self {
         CountOptions {
-            max_segments: 4,
+            max_segments: 6,
             min_len: 0,
             resamples: 200,
             seed: 0x00C0_FFEE,
             level: 0.95,
             burst_tolerance: 0.25,
+            burst_return: 0.15,
+            cd_min_rise: 0.5,
         }
     }
 }
@@ -140,14 +154,21 @@ pub struct CountThresholds {
 /// locate the peak and to express the thresholds as stresses.
 ///
 /// Only points up to and including the first maximum of `stress` are used (the thresholds are
-/// pre-peak concepts, Martin & Chandler 1994). Among the BIC-selected segments with slopes
-/// `s_0 … s_{K−1}` and breakpoints `b_1 … b_{K−1}`:
-/// * segment j (with a successor) is a **transient burst** if `s_j > s_{j−1}` and
-///   `s_{j+1} − s_{j−1} ≤ burst_tolerance·(s_j − s_{j−1})`;
-/// * **CI** is the first breakpoint `b_i` with `s_i > s_{i−1}` whose following segment is not
-///   a burst and after which every slope stays `≥ s_{i−1}` (sustained increase);
-/// * **CD** is the onset of the steepest non-burst segment after the CI segment, provided it
-///   is steeper than the CI segment (the second break of brief §6.5).
+/// pre-peak concepts, Martin & Chandler 1994). The segment count is the BIC choice of a
+/// least-squares broken stick on the count; the breakpoints are then moved to the maximum of
+/// the Poisson likelihood of the count's increments ([`count_rates::refine`]), and the slopes
+/// are the segments' mean rates `s_0 … s_{K−1}`, with breakpoints `b_1 … b_{K−1}`:
+/// * segment j is a **transient burst** if its rate rises (`s_j > s_{j−1}`), the next segment
+///   returns to the earlier rate (`s_{j+1} − s_{j−1} ≤ burst_tolerance·(s_j − s_{j−1})`), and
+///   that return lasts at least `burst_return` of the abscissa up to the peak. An acceleration
+///   that runs into the peak is never a burst (the published direct-shear study's example of
+///   a burst is a temporary jump far from the peak that "cannot be attributed to" CI);
+/// * **CI** is the first breakpoint `b_i` with `s_i > s_{i−1}` whose segment is not a burst
+///   and after which every rate stays `≥ s_{i−1}` (sustained increase);
+/// * **CD** is the onset of the *first* acceleration after CI that is not a burst and whose
+///   rate is at least `1 + cd_min_rise` times the stable stage's mean rate from CI to it (the
+///   second break of brief §6.5). Later jumps inside the CD stage, such as a spike just before
+///   the peak, do not move it, and a marginal last rise does not take it.
 ///
 /// Validation (errors name the index): equal lengths, all values finite, and — up to the
 /// peak, so stress can serve as abscissa — a non-decreasing abscissa and count.
@@ -192,13 +213,21 @@ pub fn count_thresholds(
     }
     let max_seg = o.max_segments.clamp(1, segmented::MAX_SEGMENTS);
     let fit = segmented::select(x, count, max_seg, ml).ok_or(AnalysisError::NoSpread { value: x[0] })?;
+    let fit = count_rates::refine(x, count, &fit);
 
     let s = &fit.slopes;
     let b = &fit.breakpoints;
     let k = s.len();
     let mut why_not = Vec::new();
+    // The segment j spans [b[j − 1], b[j]]; the last one ends at the peak.
+    let end = |j: usize| if j + 1 < k { b[j] } else { x[np - 1] };
+    let range = x[np - 1] - x[0];
     let is_burst = |j: usize| {
-        j >= 1 && j + 1 < k && s[j] > s[j - 1] && s[j + 1] - s[j - 1] <= o.burst_tolerance * (s[j] - s[j - 1])
+        j >= 1
+            && j + 1 < k
+            && s[j] > s[j - 1]
+            && s[j + 1] - s[j - 1] <= o.burst_tolerance * (s[j] - s[j - 1])
+            && end(j + 1) - b[j] >= o.burst_return * range
     };
     let rejected_bursts: Vec<Burst> = (1..k)
         .filter(|&j| is_burst(j))
@@ -236,26 +265,28 @@ pub fn count_thresholds(
             None
         }
         Some(c) => {
-            let best =
-                (c + 1..k).filter(|&j| !is_burst(j) && s[j] > s[c]).fold(None, |acc: Option<usize>, j| {
-                    match acc {
-                        Some(a) if s[a] >= s[j] => Some(a),
-                        _ => Some(j),
-                    }
-                });
-            if best.is_none() {
+            // The stable stage's mean rate from CI to the start of segment j.
+            let stable = |j: usize| {
+                let (a, e) = (b[c - 1], b[j - 1]);
+                if e > a { (fit.predict(e) - fit.predict(a)) / (e - a) } else { s[c] }
+            };
+            let first = (c + 1..k)
+                .find(|&j| s[j] > s[j - 1] && !is_burst(j) && s[j] >= (1.0 + o.cd_min_rise) * stable(j));
+            if first.is_none() {
                 why_not.push(format!(
-                    "CD: no segment after CI is steeper than the CI segment ({} segment(s) selected by BIC); \
-                     the count does not accelerate a second time before the peak",
+                    "CD: no segment after CI rises {:.0} % or more above the stable stage's rate without \
+                     being a burst ({} segment(s) selected by BIC); the count does not accelerate a second \
+                     time before the peak",
+                    100.0 * o.cd_min_rise,
                     k
                 ));
             }
-            best
+            first
         }
     };
 
     let intervals = if ci_seg.is_some() || cd_seg.is_some() {
-        segmented::bootstrap_cumulative(x, count, &fit, o.resamples, o.seed, o.level)
+        count_rates::bootstrap(x, count, &fit, o.resamples, o.seed, o.level)
     } else {
         Vec::new()
     };

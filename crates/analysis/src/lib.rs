@@ -2,6 +2,7 @@
 //! strength envelopes, the b-value of a magnitude distribution). No dependency on the engine, so it serves laboratory files too.
 
 pub mod b_value;
+pub mod count_rates;
 pub mod count_thresholds;
 pub mod elastic;
 pub mod envelope;

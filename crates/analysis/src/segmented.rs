@@ -1035,7 +1035,7 @@ fn bootstrap_with(
 }
 
 /// Linear-interpolation quantile of sorted values (type 7).
-fn quantile(s: &[f64], q: f64) -> f64 {
+pub(crate) fn quantile(s: &[f64], q: f64) -> f64 {
     let h = q * (s.len() - 1) as f64;
     let i = h.floor() as usize;
     let j = (i + 1).min(s.len() - 1);

@@ -42,7 +42,7 @@ pub struct ThresholdsArgs {
     #[arg(long)]
     pub units: Option<String>,
     /// Largest number of segments BIC may choose (1 to 6).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 6)]
     pub max_segments: usize,
     /// Seed of the bootstrap: the same seed gives the same intervals.
     #[arg(long)]
