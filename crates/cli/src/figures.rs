@@ -6,6 +6,7 @@ use crate::plots::{self, CrackSegment, DiscColour, EventMark, Mark};
 use rockdem_analysis::count_thresholds::CountThresholds;
 use rockdem_analysis::envelope::{self, HoekBrown, MohrCoulomb};
 use rockdem_engine::World;
+use rockdem_lab::machines::analysis::{Chosen, Pick};
 use rockdem_lab::machines::record::History;
 use std::path::Path;
 
@@ -19,6 +20,8 @@ pub struct TestFigures<'a> {
     pub columns: Option<[&'a str; 3]>,
     /// CI, CD and the peak from the crack count, when the analysis found them.
     pub count: Option<&'a CountThresholds>,
+    /// The reported CI and CD, each with its method.
+    pub chosen: Option<&'a Chosen>,
     /// The final state, for the specimen figures.
     pub world: Option<&'a World>,
     /// The crack catalogue.
@@ -27,21 +30,24 @@ pub struct TestFigures<'a> {
     pub events: &'a [EventMark],
 }
 
-/// The marks of the stress curve: CI and CD where the analysis put them, with their
-/// percentages of the peak, and the peak at its row.
-pub fn marks<'a>(count: &CountThresholds, x: &[f64]) -> Vec<Mark<'a>> {
-    let at = |label, t: &rockdem_analysis::count_thresholds::Threshold| Mark {
+/// The marks of the stress curve: the reported CI and CD with their percentages of the peak
+/// and their methods, and the peak at its row.
+pub fn marks<'a>(chosen: &'a Chosen, count: Option<&CountThresholds>, x: &[f64]) -> Vec<Mark<'a>> {
+    let at = |label, p: &'a Pick| Mark {
         label,
-        x: t.abscissa,
-        stress: t.stress,
-        percent_of_peak: Some(t.percent_of_peak),
+        x: p.abscissa,
+        stress: p.stress,
+        percent_of_peak: Some(p.percent_of_peak),
+        method: Some(p.method.label()),
     };
-    let mut marks: Vec<Mark> = [("CI", &count.ci), ("CD", &count.cd)]
+    let mut marks: Vec<Mark> = [("CI", &chosen.ci), ("CD", &chosen.cd)]
         .into_iter()
-        .filter_map(|(label, t)| t.as_ref().map(|t| at(label, t)))
+        .filter_map(|(label, p)| p.as_ref().map(|p| at(label, p)))
         .collect();
-    if let Some(&x) = x.get(count.peak_index) {
-        marks.push(Mark { label: "peak", x, stress: count.peak_stress, percent_of_peak: None });
+    if let Some(c) = count
+        && let Some(&x) = x.get(c.peak_index)
+    {
+        marks.push(Mark { label: "peak", x, stress: c.peak_stress, percent_of_peak: None, method: None });
     }
     marks
 }
@@ -54,10 +60,10 @@ pub fn marks<'a>(count: &CountThresholds, x: &[f64]) -> Vec<Mark<'a>> {
 pub fn draw(dir: &Path, f: &TestFigures) -> anyhow::Result<()> {
     if let Some([x, count, stress]) = f.columns {
         let xs = f.history.column(x).unwrap_or_default();
-        let marks = f.count.map(|c| marks(c, &xs)).unwrap_or_default();
+        let marks = f.chosen.map(|ch| marks(ch, f.count, &xs)).unwrap_or_default();
         plots::stress_curve(f.history, x, stress, &marks, &dir.join("stress"))?;
         if let Some(c) = f.count {
-            plots::threshold_diagnostics(f.history, x, count, c, &dir.join("thresholds"))?;
+            plots::threshold_diagnostics(f.history, x, count, c, f.chosen, &dir.join("thresholds"))?;
         }
     }
     if let Some(w) = f.world {

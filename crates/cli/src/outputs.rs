@@ -71,6 +71,7 @@ pub fn write(dir: &Path, outcome: &Outcome) -> anyhow::Result<()> {
             history: &outcome.history,
             columns: analyses.as_ref().map(|a| a.columns),
             count: analyses.as_ref().and_then(|a| a.count.as_ref()),
+            chosen: analyses.as_ref().map(|a| &a.chosen),
             world: Some(&outcome.specimen.world),
             cracks: &cracks,
             events: &events,

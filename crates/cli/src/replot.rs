@@ -11,6 +11,7 @@ use anyhow::{Context, anyhow, bail};
 use rockdem_analysis::count_thresholds::CountThresholds;
 use rockdem_analysis::envelope::{HoekBrown, MohrCoulomb};
 use rockdem_engine::contact::flat_joint::BreakMode;
+use rockdem_lab::machines::analysis::Chosen;
 use rockdem_lab::machines::record::History;
 use rockdem_lab::specimen::Specimen;
 use serde_json::Value;
@@ -84,6 +85,15 @@ fn plot_test(dir: &Path, summary: &Value) -> anyhow::Result<()> {
         })?;
         Some(c)
     };
+    // Folders written before the reported thresholds had methods have no `chosen`.
+    let chosen: Option<Chosen> = if th["chosen"].is_null() {
+        None
+    } else {
+        let c = serde_json::from_value(th["chosen"].clone()).with_context(|| {
+            format!("{}: `thresholds.chosen` is malformed", dir.join("summary.json").display())
+        })?;
+        Some(c)
+    };
     let rds = dir.join("final.rds");
     let specimen = if rds.is_file() {
         Some(Specimen::read(&rds).with_context(|| rds.display().to_string())?)
@@ -102,6 +112,7 @@ fn plot_test(dir: &Path, summary: &Value) -> anyhow::Result<()> {
             history: &history,
             columns,
             count: count.as_ref(),
+            chosen: chosen.as_ref(),
             world: specimen.as_ref().map(|s| &s.world),
             cracks: &cracks,
             events: &events,

@@ -275,6 +275,7 @@ fn thresholds(html: &mut String, th: &Value) {
         return;
     }
     let x = crate::plots::axis(th["columns"][0].as_str().unwrap_or("abscissa"));
+    reported(html, &th["chosen"]);
     let count = &th["count"];
     if count.is_null() {
         let _ = writeln!(html, "<p>Crack-count analysis: {}</p>", text(&th["count_error"]));
@@ -315,6 +316,38 @@ fn thresholds(html: &mut String, th: &Value) {
             strain_outcome(html, name, v);
         }
         html.push_str("</table>\n");
+    }
+}
+
+/// The CI and CD the test reports, each with its method and, for a fallback, why the count
+/// gave none.
+fn reported(html: &mut String, chosen: &Value) {
+    if chosen.is_null() {
+        return;
+    }
+    html.push_str(
+        "<h3>Reported</h3>\n<table>\n<tr><th></th><th>stress (MPa)</th><th>% of peak</th><th>method</th></tr>\n",
+    );
+    for (label, key) in [("CI", "ci"), ("CD", "cd")] {
+        let p = &chosen[key];
+        if p.is_null() {
+            let _ = writeln!(html, "<tr><th>{label}</th><td colspan=\"3\">not found</td></tr>");
+            continue;
+        }
+        let method = p["method"].as_str().unwrap_or("—").replace('_', " ");
+        let because =
+            p["fallback_because"].as_str().map(|w| format!(" (fallback: {})", escape(w))).unwrap_or_default();
+        let _ = writeln!(
+            html,
+            "<tr><th>{label}</th><td>{}</td><td>{}</td><td>{}{because}</td></tr>",
+            num(&p["stress"], MPA),
+            num(&p["percent_of_peak"], 1.0),
+            escape(&method)
+        );
+    }
+    html.push_str("</table>\n");
+    for why in chosen["why_not"].as_array().into_iter().flatten() {
+        let _ = writeln!(html, "<p class=\"warn\">{}</p>", text(why));
     }
 }
 

@@ -11,13 +11,14 @@ use common::R;
 
 use glam::DVec2;
 use rockdem::plots::{
-    CrackSegment, DiscColour, EventMark, Mark, PNG_SIZE, SPECIMEN_WIDTH, envelope_plot, shear_curves,
-    specimen_plot, stress_curve, threshold_diagnostics,
+    CrackSegment, DiscColour, EventMark, Mark, PNG_SIZE, SPECIMEN_WIDTH, THRESHOLDS_SIZE, envelope_plot,
+    shear_curves, specimen_plot, stress_curve, threshold_diagnostics,
 };
 use rockdem_analysis::count_thresholds::{CountOptions, count_thresholds};
 use rockdem_engine::contact::flat_joint::BreakMode;
 use rockdem_engine::{BondBreakEvent, BondKind, StepParams, World};
 use rockdem_lab::acoustic::tensor::SourceType;
+use rockdem_lab::machines::analysis::{Chosen, Method, Pick};
 use rockdem_lab::machines::record::History;
 use std::collections::HashSet;
 use std::path::Path;
@@ -74,7 +75,7 @@ fn stress_curve_renders_png_and_svg() {
     }
     let dir = scratch("stress");
     let stem = dir.join("ucs.stress");
-    let mark = |label, x, stress, percent_of_peak| Mark { label, x, stress, percent_of_peak };
+    let mark = |label, x, stress, percent_of_peak| Mark { label, x, stress, percent_of_peak, method: None };
     let marks = [
         mark("CI", 4e-4, 25e6, Some(45.0)),
         mark("CD", 9e-4, 45e6, Some(82.0)),
@@ -299,15 +300,34 @@ fn threshold_diagnostics_draw_the_fit_and_the_intervals() {
     let (ci, cd) = (t.ci.as_ref().unwrap(), t.cd.as_ref().unwrap());
     assert!((ci.abscissa - 0.4).abs() < 0.02 && (cd.abscissa - 0.8).abs() < 0.02, "{ci:?} {cd:?}");
     let dir = scratch("thresholds");
-    threshold_diagnostics(&h, "x", "cracks_total", &t, &dir.join("thresholds")).unwrap();
-    check_png(&dir.join("thresholds.png"));
+    threshold_diagnostics(&h, "x", "cracks_total", &t, None, &dir.join("thresholds")).unwrap();
+    check_png_sized(&dir.join("thresholds.png"), THRESHOLDS_SIZE);
     check_svg(
         &dir.join("thresholds.svg"),
-        &["cracks total", "segmented fit, 3 segments", "95 % interval", "count up to the peak"],
+        &[
+            "cracks total",
+            "segmented fit, 3 segments",
+            "95 % interval",
+            "count up to the peak",
+            "count rate",
+            "fitted rate",
+        ],
     );
     let svg = std::fs::read_to_string(dir.join("thresholds.svg")).unwrap();
     assert!(svg.contains(&format!("CI {:.3} MPa", ci.stress * 1e-6)), "no CI label");
     assert!(svg.contains(&format!("CD {:.3} MPa", cd.stress * 1e-6)), "no CD label");
-    assert!(threshold_diagnostics(&h, "x", "nope", &t, &dir.join("bad")).is_err());
+    assert!(svg.contains("crack count"), "no method named");
+    // A threshold from a fallback method is drawn where it put it, with the method named.
+    let fallback = Pick {
+        abscissa: 0.9,
+        stress: 1.9e6,
+        percent_of_peak: 95.0,
+        method: Method::VolumetricStrainReversal,
+        fallback_because: Some("crack count: CD: none".into()),
+    };
+    let chosen = Chosen { ci: None, cd: Some(fallback), why_not: Vec::new() };
+    threshold_diagnostics(&h, "x", "cracks_total", &t, Some(&chosen), &dir.join("fallback")).unwrap();
+    check_svg(&dir.join("fallback.svg"), &["CD 1.900 MPa (95 % of peak), volumetric strain reversal"]);
+    assert!(threshold_diagnostics(&h, "x", "nope", &t, None, &dir.join("bad")).is_err());
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -9,7 +9,7 @@ use paths::{assert_no_temporaries, scratch};
 #[path = "support/tiny_runs.rs"]
 mod tiny_runs;
 
-use rockdem::plots::{PNG_SIZE, SPECIMEN_WIDTH};
+use rockdem::plots::{PNG_SIZE, SPECIMEN_WIDTH, THRESHOLDS_SIZE};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -36,7 +36,8 @@ fn check_figure(dir: &Path, stem: &str, full_size: bool) -> Vec<u8> {
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).unwrap();
     if full_size {
-        assert_eq!((info.width, info.height), PNG_SIZE, "{stem}.png");
+        let want = if stem == "thresholds" { THRESHOLDS_SIZE } else { PNG_SIZE };
+        assert_eq!((info.width, info.height), want, "{stem}.png");
     } else {
         assert_eq!(info.width, SPECIMEN_WIDTH, "{stem}.png");
     }

@@ -293,6 +293,15 @@ fn a_tiny_direct_shear_test_runs_end_to_end() {
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).unwrap()).unwrap();
     assert!(summary["thresholds"]["columns"].is_array(), "{}", summary["thresholds"]);
+    // Each reported threshold names its method; a missing one says why for every method.
+    let chosen = &summary["thresholds"]["chosen"];
+    let methods = ["crack_count", "shear_stress_linearity", "normal_displacement_reversal"]
+        .map(serde_json::Value::from);
+    for key in ["ci", "cd"] {
+        let p = &chosen[key];
+        assert!(p.is_null() || methods.contains(&p["method"]), "{chosen}");
+        assert!(!p.is_null() || chosen["why_not"].as_array().is_some_and(|w| !w.is_empty()), "{chosen}");
+    }
     for f in ["stress.png", "stress.svg", "final_particles.vtu", "final_bonds.vtp", "final_cracks.vtp"] {
         assert!(out_dir.join(f).is_file(), "{f} missing");
     }

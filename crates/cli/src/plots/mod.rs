@@ -18,7 +18,7 @@ pub use envelope::envelope_plot;
 pub use shear::shear_curves;
 pub use specimen::{CrackSegment, DiscColour, EventMark, SPECIMEN_WIDTH, specimen_plot};
 pub use stress::{Mark, stress_curve};
-pub use thresholds::threshold_diagnostics;
+pub use thresholds::{THRESHOLDS_SIZE, threshold_diagnostics};
 
 use anyhow::{Context, anyhow};
 use plotters::coord::Shift;
@@ -164,6 +164,13 @@ const PALETTE: [RGBColor; 6] = [
 pub(crate) struct Axis {
     pub(crate) label: String,
     pub(crate) scale: f64,
+}
+
+impl Axis {
+    /// The plot unit in the label ("MPa", "mm"), or "unit" for a plain number.
+    pub(crate) fn unit(&self) -> &str {
+        self.label.rsplit_once('(').map_or("unit", |(_, u)| u.trim_end_matches(')'))
+    }
 }
 
 /// The axis of a history column, from the unit in its name: `_pa` in MPa, `_m` in mm, any

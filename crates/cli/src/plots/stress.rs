@@ -14,6 +14,8 @@ pub struct Mark<'a> {
     pub stress: f64,
     /// Its stress as a percentage of the peak, shown when given.
     pub percent_of_peak: Option<f64>,
+    /// The method that gave it, shown when given.
+    pub method: Option<&'a str>,
 }
 
 /// The stress curve of a test: `stress_col` (Pa, plotted in MPa) against `x_col` (SI, plotted
@@ -43,9 +45,10 @@ pub fn stress_curve(
         .filter(|m| m.x.is_finite() && m.stress.is_finite())
         .map(|m| {
             let level = m.stress * ay.scale;
+            let by = m.method.map(|w| format!(", {w}")).unwrap_or_default();
             let text = match m.percent_of_peak {
-                Some(p) => format!("{} {level:.3} MPa ({p:.0} % of peak)", m.label),
-                None => format!("{} {level:.3} MPa", m.label),
+                Some(p) => format!("{} {level:.3} MPa ({p:.0} % of peak{by})", m.label),
+                None => format!("{} {level:.3} MPa{by}", m.label),
             };
             (text, (m.x * ax.scale, level))
         })
