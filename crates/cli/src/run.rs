@@ -16,6 +16,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 use rockdem_engine::EngineError;
 use rockdem_lab::atomic::write_atomic;
+use rockdem_lab::machines::analysis::{self, Pick};
 use rockdem_lab::machines::brazilian::{self, BrazilianSettings};
 use rockdem_lab::machines::compression::{self, CompressionSettings};
 use rockdem_lab::machines::direct_shear::{self, DirectShearSettings};
@@ -53,6 +54,10 @@ pub struct RunArgs {
 
 /// A relative change of the peak at half the rate from this on is a warning.
 pub const RATE_CHANGE_LIMIT: f64 = 0.05;
+
+/// Largest move of CI or CD (points of the peak) at half the loading rate for the thresholds
+/// to count as converged in the rate (issue 16).
+pub const THRESHOLD_MOVE_LIMIT: f64 = 2.0;
 
 /// One machine run with its settings.
 #[derive(Clone, Debug)]
@@ -159,7 +164,8 @@ fn run_file(args: &RunArgs, tf: &TestFile, material: Option<Material>) -> anyhow
             let half = run_job(args, tf, &job, &specimen, &dir)?;
             outputs::write_inputs(&dir, &inputs)?;
             outputs::write(&dir, &half)?;
-            let rc = RateCheck::new(full.summary.peak_strength_pa, half.summary.peak_strength_pa);
+            let rc = RateCheck::new(full.summary.peak_strength_pa, half.summary.peak_strength_pa)
+                .with_thresholds(&reported(full), &reported(&half));
             let mut summary = outputs::summary_json(full)?;
             summary["rate_check"] = rc.json();
             outputs::write_summary(&args.out.join(&job.dir), &summary)?;
@@ -183,6 +189,14 @@ fn run_file(args: &RunArgs, tf: &TestFile, material: Option<Material>) -> anyhow
                 "warning: the split started {along:.2} R from the centre along the loaded diameter, beyond the \
                  central half: invalid by the ISRM method (its strength is the tensile stress at the centre){at}"
             );
+        }
+        if let Some(rc) = check {
+            for (name, moved) in rc.moved_thresholds() {
+                eprintln!(
+                    "warning: at half the loading rate {name} moved by {moved:+.1} points of the peak (limit \
+                     ±{THRESHOLD_MOVE_LIMIT:.0}){at}: the thresholds are not rate-independent; lower the loading rate"
+                );
+            }
         }
         if let Some(rc) = check
             && !rc.ok()
@@ -272,7 +286,14 @@ fn run_job(
     }
 }
 
-/// The peak at the full and at half the loading rate.
+/// The reported CI and CD of a test, in % of its peak.
+fn reported(o: &Outcome) -> [Option<f64>; 2] {
+    let chosen = analysis::analyse(o).map(|a| a.chosen);
+    let pct = |p: Option<&Pick>| p.map(|p| p.percent_of_peak);
+    chosen.map_or([None, None], |c| [pct(c.ci.as_ref()), pct(c.cd.as_ref())])
+}
+
+/// The peak, and CI and CD, at the full and at half the loading rate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RateCheck {
     /// Peak strength at the file's rate (Pa).
@@ -281,6 +302,9 @@ pub struct RateCheck {
     pub peak_half_pa: f64,
     /// (half − full)/full.
     pub relative_change: f64,
+    /// CI and CD in % of the peak at the full and at half the rate, where both runs report
+    /// them.
+    pub thresholds: [Option<(f64, f64)>; 2],
 }
 
 impl RateCheck {
@@ -290,7 +314,14 @@ impl RateCheck {
             peak_full_pa,
             peak_half_pa,
             relative_change: (peak_half_pa - peak_full_pa) / peak_full_pa,
+            thresholds: [None, None],
         }
+    }
+
+    /// With the CI and CD (% of the peak) of the two runs.
+    pub fn with_thresholds(self, full: &[Option<f64>; 2], half: &[Option<f64>; 2]) -> Self {
+        let pair = |k: usize| full[k].zip(half[k]);
+        RateCheck { thresholds: [pair(0), pair(1)], ..self }
     }
 
     /// Whether the peak changed by less than [`RATE_CHANGE_LIMIT`].
@@ -298,12 +329,36 @@ impl RateCheck {
         self.relative_change.abs() < RATE_CHANGE_LIMIT
     }
 
+    /// The thresholds that moved by more than [`THRESHOLD_MOVE_LIMIT`] points: name and move.
+    pub fn moved_thresholds(&self) -> Vec<(&'static str, f64)> {
+        ["CI", "CD"]
+            .into_iter()
+            .zip(self.thresholds)
+            .filter_map(|(name, t)| t.map(|(a, b)| (name, b - a)))
+            .filter(|(_, d)| d.abs() > THRESHOLD_MOVE_LIMIT)
+            .collect()
+    }
+
     fn json(&self) -> serde_json::Value {
+        let pair = |t: Option<(f64, f64)>| {
+            t.map(|(a, b)| json!({"full_percent": a, "half_percent": b, "moved_points": b - a}))
+        };
         json!({
             "peak_full_pa": self.peak_full_pa,
             "peak_half_pa": self.peak_half_pa,
             "relative_change": self.relative_change,
+            "ci": pair(self.thresholds[0]),
+            "cd": pair(self.thresholds[1]),
         })
+    }
+
+    /// The thresholds at half the rate for the result table: "CI 78.7 % (+0.4)".
+    fn describe_thresholds(&self) -> String {
+        ["CI", "CD"]
+            .into_iter()
+            .zip(self.thresholds)
+            .filter_map(|(name, t)| t.map(|(a, b)| format!(", {name} {b:.1} % ({:+.1})", b - a)))
+            .collect()
     }
 }
 
@@ -486,7 +541,12 @@ fn result_table(tf: &TestFile, jobs: &[Job], results: &[(Outcome, Option<RateChe
             row(
                 &mut s,
                 "at half the rate",
-                format!("{:.4} MPa ({:+.2} %)", rc.peak_half_pa * 1e-6, 100.0 * rc.relative_change),
+                format!(
+                    "{:.4} MPa ({:+.2} %){}",
+                    rc.peak_half_pa * 1e-6,
+                    100.0 * rc.relative_change,
+                    rc.describe_thresholds()
+                ),
             );
         }
         row(&mut s, "wall-clock", format!("{:.1} s", sum.wall_clock_s));
@@ -515,6 +575,21 @@ mod tests {
         assert!((rc.relative_change - 0.06).abs() < 1e-12 && !rc.ok());
         assert!(RateCheck::new(10e6, 9.7e6).ok());
         assert!(!RateCheck::new(10e6, 9.5e6).ok());
+    }
+
+    #[test]
+    fn the_rate_check_flags_thresholds_that_move_more_than_two_points() {
+        let rc =
+            RateCheck::new(10e6, 10e6).with_thresholds(&[Some(78.3), Some(90.9)], &[Some(78.7), Some(96.4)]);
+        let moved = rc.moved_thresholds();
+        assert_eq!(moved.len(), 1);
+        assert_eq!(moved[0].0, "CD");
+        assert!((moved[0].1 - 5.5).abs() < 1e-9);
+        assert_eq!(rc.describe_thresholds(), ", CI 78.7 % (+0.4), CD 96.4 % (+5.5)");
+        // A threshold missing from either run is not compared.
+        let rc = RateCheck::new(10e6, 10e6).with_thresholds(&[Some(50.0), None], &[Some(70.0), Some(90.0)]);
+        assert_eq!(rc.moved_thresholds(), [("CI", 20.0)]);
+        assert_eq!(rc.thresholds[1], None);
     }
 
     #[test]
