@@ -77,23 +77,9 @@ fn plot_test(dir: &Path, summary: &Value) -> anyhow::Result<()> {
         [] if th.is_null() => None,
         _ => bail!("{}: `thresholds.columns` is not [x, count, stress]", dir.join("summary.json").display()),
     };
-    let count: Option<CountThresholds> = if th["count"].is_null() {
-        None
-    } else {
-        let c = serde_json::from_value(th["count"].clone()).with_context(|| {
-            format!("{}: `thresholds.count` is malformed", dir.join("summary.json").display())
-        })?;
-        Some(c)
-    };
+    let count: Option<CountThresholds> = threshold_part(th, "count", dir)?;
     // Folders written before the reported thresholds had methods have no `chosen`.
-    let chosen: Option<Chosen> = if th["chosen"].is_null() {
-        None
-    } else {
-        let c = serde_json::from_value(th["chosen"].clone()).with_context(|| {
-            format!("{}: `thresholds.chosen` is malformed", dir.join("summary.json").display())
-        })?;
-        Some(c)
-    };
+    let chosen: Option<Chosen> = threshold_part(th, "chosen", dir)?;
     let rds = dir.join("final.rds");
     let specimen = if rds.is_file() {
         Some(Specimen::read(&rds).with_context(|| rds.display().to_string())?)
@@ -118,6 +104,21 @@ fn plot_test(dir: &Path, summary: &Value) -> anyhow::Result<()> {
             events: &events,
         },
     )
+}
+
+/// `thresholds.<key>` of the summary in `dir`, `None` when it is null or absent.
+fn threshold_part<T: serde::de::DeserializeOwned>(
+    th: &Value,
+    key: &str,
+    dir: &Path,
+) -> anyhow::Result<Option<T>> {
+    if th[key].is_null() {
+        return Ok(None);
+    }
+    let part = serde_json::from_value(th[key].clone()).with_context(|| {
+        format!("{}: `thresholds.{key}` is malformed", dir.join("summary.json").display())
+    })?;
+    Ok(Some(part))
 }
 
 /// Reads a CSV of numbers with a header row (`history.csv`, `envelope.csv`) into a
