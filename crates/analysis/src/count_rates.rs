@@ -39,9 +39,13 @@ pub fn refine(x: &[f64], count: &[f64], fit: &Segmented) -> Segmented {
 }
 
 /// Percentile intervals (at `level`) of the refined breakpoints from a moving-block bootstrap
-/// of the increments' residuals about the refined fit `fit`, each replicate refined from the
-/// fit's breakpoints. Blocks of √n increments keep the bursts' clustering. Deterministic per
-/// `seed`; `resamples == 0` gives degenerate intervals.
+/// of the increments' Pearson residuals about the refined fit `fit`, each replicate refined
+/// from the fit's breakpoints. A count's scatter grows with its rate (a Poisson variance
+/// equals its mean), so the residuals are resampled divided by √(expected increment) and put
+/// back multiplied by it: raw residuals from the fast segments, dropped into the quiet start,
+/// would fill it with counts it never had and pull the replicate's CI to the first rows.
+/// Blocks of √n increments keep the bursts' clustering. Deterministic per `seed`;
+/// `resamples == 0` gives degenerate intervals.
 pub fn bootstrap(
     x: &[f64],
     count: &[f64],
@@ -56,8 +60,12 @@ pub fn bootstrap(
     }
     let gap = gap(fit);
     let start = indices(x, &fit.breakpoints, gap);
-    let expected: Vec<f64> = x.windows(2).map(|w| fit.predict(w[1]) - fit.predict(w[0])).collect();
-    let residuals: Vec<f64> = count.windows(2).zip(&expected).map(|(w, e)| (w[1] - w[0]) - e).collect();
+    let expected: Vec<f64> = x.windows(2).map(|w| (fit.predict(w[1]) - fit.predict(w[0])).max(0.0)).collect();
+    let residuals: Vec<f64> = count
+        .windows(2)
+        .zip(&expected)
+        .map(|(w, &e)| if e > 0.0 { ((w[1] - w[0]) - e) / e.sqrt() } else { 0.0 })
+        .collect();
     let nd = residuals.len();
     let block = ((nd as f64).sqrt().round() as usize).clamp(1, nd);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
@@ -72,8 +80,8 @@ pub fn bootstrap(
         let mut replicate = Vec::with_capacity(nd + 1);
         let mut acc = count[0];
         replicate.push(acc);
-        for (e, r) in expected.iter().zip(&drawn) {
-            acc += e + r;
+        for (&e, r) in expected.iter().zip(&drawn) {
+            acc += e + e.sqrt() * r;
             replicate.push(acc);
         }
         let mut t = start.clone();
