@@ -65,10 +65,14 @@ pub enum Method {
     /// CD of compression: the volumetric strain reverses (Martin & Chandler 1994).
     VolumetricStrainReversal,
     /// CI of direct shear: the shear stress–displacement curve loses its linearity, read by
-    /// moving point regression of du/dτ (Eberhardt et al. 1998, applied to τ–u).
+    /// moving point regression of du/dτ (Eberhardt et al. 1998, applied to τ–u): the end of
+    /// the quasi-elastic stage that Shang et al. (2021, "Mechanical behavior and acoustic
+    /// emission characteristics of intact granite undergoing direct shear", Eng. Fract. Mech.
+    /// 247, 107581) read off the τ–u curve.
     ShearStressLinearity,
     /// CD of direct shear: the normal displacement reverses from compaction to dilation, the
-    /// shear analogue of the volumetric strain reversal.
+    /// shear analogue of the volumetric strain reversal (the end of the compaction stage of
+    /// Shang et al. 2021).
     NormalDisplacementReversal,
 }
 
