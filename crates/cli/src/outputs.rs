@@ -38,10 +38,6 @@ pub const CRACK_COLUMNS: [&str; 15] = [
 /// A test's summary with its threshold analyses (`thresholds`: crack initiation and damage
 /// from the crack count, and the strain-based methods of compression tests) and, in the AE
 /// mode, the summary of its event catalogue (`acoustic`).
-pub fn summary_json(outcome: &Outcome) -> anyhow::Result<serde_json::Value> {
-    summary_with(outcome, &analysis::analyse(outcome))
-}
-
 fn summary_with(
     outcome: &Outcome,
     analyses: &Option<analysis::Analyses>,
@@ -54,13 +50,14 @@ fn summary_with(
     Ok(summary)
 }
 
-/// Writes all outputs of a test into `dir` (created if missing).
-pub fn write(dir: &Path, outcome: &Outcome) -> anyhow::Result<()> {
+/// Writes all outputs of a test into `dir` (created if missing), and returns the summary it
+/// wrote to `summary.json`.
+pub fn write(dir: &Path, outcome: &Outcome) -> anyhow::Result<serde_json::Value> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     let analyses = analysis::analyse(outcome);
-    let summary = serde_json::to_vec_pretty(&summary_with(outcome, &analyses)?)?;
-    write_file(&dir.join("summary.json"), &summary)?;
+    let summary = summary_with(outcome, &analyses)?;
+    write_file(&dir.join("summary.json"), &serde_json::to_vec_pretty(&summary)?)?;
     let cracks: Vec<CrackSegment> = outcome.cracks.iter().map(CrackSegment::from).collect();
     let events: Vec<EventMark> =
         outcome.acoustic.iter().flat_map(|c| c.events.iter().map(EventMark::from)).collect();
@@ -86,7 +83,7 @@ pub fn write(dir: &Path, outcome: &Outcome) -> anyhow::Result<()> {
     let path = dir.join("final.rds");
     outcome.specimen.write(&path).with_context(|| format!("cannot write {}", path.display()))?;
     crate::report::write_report(dir)?;
-    Ok(())
+    Ok(summary)
 }
 
 /// Copies the run's input files into `dir/inputs/` under the given names (`test.toml`,

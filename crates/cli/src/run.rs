@@ -16,7 +16,6 @@ use anyhow::{Context, bail};
 use clap::Args;
 use rockdem_engine::EngineError;
 use rockdem_lab::atomic::write_atomic;
-use rockdem_lab::machines::analysis::{self, Pick};
 use rockdem_lab::machines::brazilian::{self, BrazilianSettings};
 use rockdem_lab::machines::compression::{self, CompressionSettings};
 use rockdem_lab::machines::direct_shear::{self, DirectShearSettings};
@@ -150,25 +149,26 @@ fn run_file(args: &RunArgs, tf: &TestFile, material: Option<Material>) -> anyhow
     }
     outputs::write_inputs(&args.out, &inputs)?;
     let mut results: Vec<(Outcome, Option<RateCheck>)> = Vec::new();
+    let mut summaries = Vec::new();
     for job in &jobs {
         let dir = args.out.join(&job.dir);
         let outcome = run_job(args, tf, job, &specimen, &dir)?;
         outputs::write_inputs(&dir, &inputs)?;
-        outputs::write(&dir, &outcome)?;
+        summaries.push(outputs::write(&dir, &outcome)?);
         results.push((outcome, None));
     }
     if args.check_rate {
         let half_dir = args.out.join("half-rate");
-        for ((full, check), job) in results.iter_mut().zip(jobs_of(&tf.loading.half_rate())) {
+        let runs = results.iter_mut().zip(&mut summaries);
+        for (((full, check), summary), job) in runs.zip(jobs_of(&tf.loading.half_rate())) {
             let dir = half_dir.join(&job.dir);
             let half = run_job(args, tf, &job, &specimen, &dir)?;
             outputs::write_inputs(&dir, &inputs)?;
-            outputs::write(&dir, &half)?;
+            let half_summary = outputs::write(&dir, &half)?;
             let rc = RateCheck::new(full.summary.peak_strength_pa, half.summary.peak_strength_pa)
-                .with_thresholds(&reported(full), &reported(&half));
-            let mut summary = outputs::summary_json(full)?;
+                .with_thresholds(&reported(summary), &reported(&half_summary));
             summary["rate_check"] = rc.json();
-            outputs::write_summary(&args.out.join(&job.dir), &summary)?;
+            outputs::write_summary(&args.out.join(&job.dir), summary)?;
             *check = Some(rc);
         }
     }
@@ -287,10 +287,8 @@ fn run_job(
 }
 
 /// The reported CI and CD of a test, in % of its peak.
-fn reported(o: &Outcome) -> [Option<f64>; 2] {
-    let chosen = analysis::analyse(o).map(|a| a.chosen);
-    let pct = |p: Option<&Pick>| p.map(|p| p.percent_of_peak);
-    chosen.map_or([None, None], |c| [pct(c.ci.as_ref()), pct(c.cd.as_ref())])
+fn reported(summary: &serde_json::Value) -> [Option<f64>; 2] {
+    ["ci", "cd"].map(|k| summary["thresholds"]["chosen"][k]["percent_of_peak"].as_f64())
 }
 
 /// The peak, and CI and CD, at the full and at half the loading rate.
