@@ -7,6 +7,14 @@
 //! or no spread in the abscissa. Sign convention: compression positive for stress and axial
 //! strain; lateral expansion is then a negative lateral strain, and ν comes out positive.
 
+/// Median of `v` (sorted in place), the mean of the middle two for an even count; `v` must
+/// not be empty.
+pub fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
+}
+
 /// Least-squares slope of `y` against `x` (the straight line fit that minimises the squared
 /// residuals in y), or `None` for fewer than two points or no spread in x.
 pub fn slope(x: &[f64], y: &[f64]) -> Option<f64> {

@@ -21,7 +21,7 @@
 //! [`CRACK_VOLUMETRIC_REL_TOL`], [`MOVING_POINT_REL_TOL`]) rather than arguments, so the
 //! thresholds of different specimens and of laboratory files are read by one rule.
 
-use crate::elastic::{peak_index, slope};
+use crate::elastic::{median, peak_index, slope};
 use serde::Serialize;
 
 /// Lower and upper fractions of the peak stress that delimit the reference ("linear
@@ -251,11 +251,6 @@ fn threshold(stress: &[f64], strain: &[f64], i: usize, peak: f64) -> Threshold {
 /// Median and robust standard deviation (1.4826 × median absolute deviation) of `v`,
 /// which must not be empty.
 fn median_and_scatter(v: &[f64]) -> (f64, f64) {
-    fn median(v: &mut [f64]) -> f64 {
-        v.sort_by(f64::total_cmp);
-        let m = v.len() / 2;
-        if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
-    }
     let mut w = v.to_vec();
     let med = median(&mut w);
     let mut dev: Vec<f64> = v.iter().map(|x| (x - med).abs()).collect();

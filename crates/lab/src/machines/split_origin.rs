@@ -14,6 +14,7 @@
 //! while half or more of all the pre-peak cracks lie beyond 0.5 R.
 
 use glam::DVec2;
+use rockdem_analysis::elastic::median;
 use rockdem_engine::BondBreakEvent;
 
 /// The fewest cracks that locate a split.
@@ -53,14 +54,12 @@ pub fn split_origin(
     let n = ((RUN_UP_SHARE * before_peak as f64).ceil() as usize).max(ORIGIN_CRACKS);
     let end = before_peak.max(n);
     let run_up = &cracks[end - n..end];
-    let median = |f: &dyn Fn(DVec2) -> f64| {
+    let median_of = |f: &dyn Fn(DVec2) -> f64| {
         let mut v: Vec<f64> = run_up.iter().map(|c| f(c.position - centre).abs() / radius).collect();
-        v.sort_by(f64::total_cmp);
-        let m = v.len() / 2;
-        if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
+        median(&mut v)
     };
-    let along = median(&|d| d.y);
-    Some(SplitOrigin { along, across: median(&|d| d.x), cracks: n, central: along <= CENTRAL_ZONE })
+    let along = median_of(&|d| d.y);
+    Some(SplitOrigin { along, across: median_of(&|d| d.x), cracks: n, central: along <= CENTRAL_ZONE })
 }
 
 #[cfg(test)]
