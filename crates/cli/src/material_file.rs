@@ -183,6 +183,7 @@ struct RawFlatJoint {
     gap_sd: Q,
     shear_break: Option<Spanned<RawShearBreak>>,
     residual_cohesion: Q,
+    strength_cap: Q,
 }
 
 #[derive(Deserialize)]
@@ -676,6 +677,13 @@ impl Converter<'_> {
                 ShearBreak::Residual { cohesion }
             }
         };
+        let strength_cap = self.q(
+            &f.strength_cap,
+            "flat_joint.strength_cap",
+            Kind::Pressure,
+            "strength_cap",
+            Fallback::Value(f64::INFINITY),
+        )?;
         let props = FlatJointProps {
             elements,
             radius_multiplier,
@@ -686,6 +694,7 @@ impl Converter<'_> {
             friction_angle,
             friction,
             shear_break,
+            strength_cap,
         };
         Ok(FlatJointSpec {
             props,

@@ -70,6 +70,7 @@ fn the_example_material_reads_to_si() {
     assert_eq!((fj.props.tensile_strength, fj.props.cohesion), (fj.tensile_strength.mean, fj.cohesion.mean));
     assert_eq!(fj.props.friction, 0.46);
     assert_eq!(fj.props.shear_break, ShearBreak::DropToZero);
+    assert_eq!(fj.props.strength_cap, f64::INFINITY, "no strength_cap: the faithful law");
     assert!(close(fj.installation_gap, 4e-5, 1e-12));
     assert_eq!((fj.bonded_fraction, fj.gapped_fraction), (0.98, 0.0));
     assert_eq!(fj.gap.mean, 0.0);
@@ -217,6 +218,13 @@ fn missing_keys_and_wrong_words_are_named() {
     error(&text, &["flat_joint.residual_cohesion: missing: expected a pressure"]);
     let text = edit(r#"shear_break = "drop""#, "shear_break = \"drop\"\nresidual_cohesion = \"1 MPa\"");
     error(&text, &[r#"flat_joint.residual_cohesion = "1 MPa": only for shear_break = "residual""#]);
+    let text = edit(r#"shear_break = "drop""#, "shear_break = \"drop\"\nstrength_cap = \"0 MPa\"");
+    error(&text, &[r#"flat_joint.strength_cap = "0 MPa": expected a compressive stress > 0"#]);
+    let text = edit(r#"shear_break = "drop""#, "shear_break = \"drop\"\nstrength_cap = \"20 mm\"");
+    error(&text, &[r#"flat_joint.strength_cap = "20 mm""#, "pressure"]);
+    let text = edit(r#"shear_break = "drop""#, "shear_break = \"drop\"\nstrength_cap = \"20 MPa\"");
+    let Bonding::FlatJoint(fj) = parse(&text).unwrap().bonding else { panic!("a flat joint") };
+    assert!(close(fj.props.strength_cap, 2e7, 1e-12));
     let text = edit(r#"distribution = "normal""#, "distribution = \"uniform\"\nradius_sd = \"0.1 mm\"");
     error(&text, &[r#"particles.radius_sd = "0.1 mm": only for distribution = "normal""#]);
 }

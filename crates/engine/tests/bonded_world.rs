@@ -27,6 +27,7 @@ fn props(strength: f64, bonded_friction: f64) -> FlatJointProps {
         friction_angle: 0.0,
         friction: bonded_friction,
         shear_break: ShearBreak::DropToZero,
+        strength_cap: f64::INFINITY,
     }
 }
 

@@ -16,6 +16,7 @@ fn props() -> FlatJointProps {
         friction_angle: 0.5,
         friction: 0.5,
         shear_break: Default::default(),
+        strength_cap: f64::INFINITY,
     }
 }
 

@@ -52,6 +52,7 @@ pub const FLAT_JOINT: FlatJointSpec = FlatJointSpec {
         friction_angle: CEMENT.4,
         friction: 0.5,
         shear_break: ShearBreak::DropToZero,
+        strength_cap: f64::INFINITY,
     },
     tensile_strength: Varying::fixed(CEMENT.2),
     cohesion: Varying::fixed(CEMENT.3),

@@ -32,6 +32,7 @@ fn props(tensile_strength: f64, cohesion: f64) -> FlatJointProps {
         friction_angle: 0.5,
         friction: 0.5,
         shear_break: ShearBreak::DropToZero,
+        strength_cap: f64::INFINITY,
     }
 }
 

@@ -26,6 +26,7 @@ pub fn jointed_row(params: StepParams, radii: &[f64], spacing: f64, floor: (f64,
         friction_angle: 0.5,
         friction: 0.5,
         shear_break: Default::default(),
+        strength_cap: f64::INFINITY,
     };
     let k = w.contacts().iter().position(|c| !c.is_wall() && c.i == 0 && c.j == 1).unwrap();
     let joint = FlatJoint::install(&props, radii[0], Some(radii[1]), 1.0, 0.0, true);

@@ -64,6 +64,10 @@ pub struct FlatJointProps {
     pub friction: f64,
     /// Shear-force rule after a shear break.
     pub shear_break: ShearBreak,
+    /// Compressive stress σ_k (Pa, > 0, +∞ = off) above which a bonded element's shear
+    /// strength rises no more: `τ_s = c + tanφ·min(−σ, σ_k)`. Not in PFC: an opt-in
+    /// extension (see [`FlatJointProps::shear_strength`]).
+    pub strength_cap: f64,
 }
 
 use crate::error::check;
@@ -92,10 +96,22 @@ impl FlatJointProps {
         super::check_strength(self.tensile_strength, self.cohesion, self.friction_angle)?;
         let mu = self.friction;
         check("friction", mu, mu >= 0.0 && mu.is_finite(), "a friction coefficient >= 0")?;
+        let cap = self.strength_cap;
+        check("strength_cap", cap, cap > 0.0, "a compressive stress > 0 (infinite: no cap)")?;
         if let ShearBreak::Residual { cohesion } = self.shear_break {
             check("shear_break.cohesion", cohesion, cohesion >= 0.0, "a stress >= 0 (may be infinite)")?;
         }
         Ok(())
+    }
+
+    /// Shear strength of a bonded element at centroid normal stress `sigma` (tension
+    /// positive): Mohr–Coulomb `c − σ·tanφ` (Potyondy 2012), flat above the compressive stress
+    /// σ_k. The cap is the simplest envelope that bends: a porous cemented rock stops gaining
+    /// shear strength with pressure once its cement and pores collapse, as the cap models of
+    /// porous geomaterials express (DiMaggio & Sandler 1971, J. Eng. Mech. Div. 97:935), which
+    /// rigid discs cannot do by themselves. With σ_k = +∞ it is the faithful law, bit for bit.
+    pub fn shear_strength(&self, sigma: f64) -> f64 {
+        capped_strength(self.cohesion, self.friction_angle.tan(), self.strength_cap, sigma)
     }
 
     /// Interface half-length `R = λ·min(R1, R2)` (disc–wall, `r2 = None`: `λ·R1`) (m).
@@ -109,6 +125,13 @@ impl FlatJointProps {
         let kn = self.emod / bar_geometry(r1, r2).1;
         (kn, kn / self.kratio)
     }
+}
+
+/// `c + tanφ·min(−σ, σ_k)`: equals `c − σ·tanφ` exactly when σ_k = +∞ (negation and a
+/// product's sign commute in IEEE arithmetic), so the uncapped law is unchanged.
+#[inline(always)]
+fn capped_strength(cohesion: f64, tan_phi: f64, cap: f64, sigma: f64) -> f64 {
+    cohesion + (-sigma).min(cap) * tan_phi
 }
 
 /// Bond state of one element.
@@ -300,7 +323,7 @@ fn unbonded(knt: f64, ge: f64, theta: f64, h: f64) -> (f64, f64, f64) {
 /// and the element history is stored compactly (state bytes, a slip bit mask, the shear
 /// forces) with nothing the update recomputes: the element forces and moments and the totals
 /// are evaluated on demand by the accessors. With N ≤ 2 an update that breaks nothing and
-/// slides nothing touches only the first 128 bytes (of 224).
+/// slides nothing touches only the first 136 bytes (of 232).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct FlatJoint {
@@ -324,6 +347,8 @@ pub struct FlatJoint {
     cohesion: f64,
     /// tan φ, cached: φ only enters through it.
     tan_phi: f64,
+    /// Compressive stress σ_k above which the bonded shear strength stops rising (Pa).
+    cap: f64,
     friction: f64,
     /// Number of elements N.
     n: u8,
@@ -399,6 +424,7 @@ impl FlatJoint {
             tensile_strength: 0.0,
             cohesion: 0.0,
             tan_phi: 0.0,
+            cap: f64::INFINITY,
             friction: 0.0,
             n: n as u8,
             bonded: if bonded { n as u8 } else { 0 },
@@ -429,6 +455,7 @@ impl FlatJoint {
         self.tensile_strength = props.tensile_strength;
         self.cohesion = props.cohesion;
         self.tan_phi = props.friction_angle.tan();
+        self.cap = props.strength_cap;
         self.friction = props.friction;
         (self.residual, self.residual_ca) = match props.shear_break {
             ShearBreak::DropToZero => (false, 0.0),
@@ -472,7 +499,7 @@ impl FlatJoint {
         let (knt, ks_ae, ae, le, radius) = (self.knt, self.ks_ae, self.ae, self.le, self.radius);
         let h = 0.5 * le;
         let d_s = ks_ae * d_shear;
-        let (sigma_c, coh, tan_phi) = (self.tensile_strength, self.cohesion, self.tan_phi);
+        let (sigma_c, coh, tan_phi, cap) = (self.tensile_strength, self.cohesion, self.tan_phi, self.cap);
         let (mut fn_sum, mut fs_sum, mut m_sum) = (0.0, 0.0, 0.0);
         let n = (self.n as usize).min(MAX_ELEMENTS);
         for i in 0..n {
@@ -481,7 +508,7 @@ impl FlatJoint {
             let shear = self.shear[i] - d_s;
             let (f, m, _) = integrate(knt, ge, theta, 0.0, h);
             let sigma = f / ae;
-            if sigma > sigma_c || shear.abs() / ae > coh - sigma * tan_phi {
+            if sigma > sigma_c || shear.abs() / ae > capped_strength(coh, tan_phi, cap, sigma) {
                 return Err(i);
             }
             self.shear[i] = shear;
@@ -501,6 +528,7 @@ impl FlatJoint {
         let h = 0.5 * le;
         let d_s = ks_ae * d_shear;
         let (sigma_c, coh, tan_phi, mu) = (self.tensile_strength, self.cohesion, self.tan_phi, self.friction);
+        let cap = self.cap;
         let (mut fn_sum, mut fs_sum, mut m_sum) = (0.0, 0.0, 0.0);
         let mut slip_work = 0.0;
         let mut slip_mask = 0u8;
@@ -514,7 +542,7 @@ impl FlatJoint {
                 let (f, m, _) = integrate(knt, ge, theta, 0.0, h);
                 let sigma = f / ae;
                 let tau = shear.abs() / ae;
-                if sigma > sigma_c || tau > coh - sigma * tan_phi {
+                if sigma > sigma_c || tau > capped_strength(coh, tan_phi, cap, sigma) {
                     let (f, m, s) = self.break_element(i, xi, ge, shear, sigma, tau, breaks);
                     shear = s;
                     (f, m)
@@ -804,6 +832,7 @@ mod tests {
             friction_angle: 0.0,
             friction: 0.0,
             shear_break: ShearBreak::DropToZero,
+            strength_cap: f64::INFINITY,
         }
     }
 
@@ -1055,6 +1084,8 @@ mod tests {
         assert_eq!(name(FlatJointProps { friction_angle: 1.6, ..good }), "friction_angle");
         assert_eq!(name(FlatJointProps { friction_angle: -0.1, ..good }), "friction_angle");
         assert_eq!(name(FlatJointProps { friction: -0.1, ..good }), "friction");
+        assert_eq!(name(FlatJointProps { strength_cap: 0.0, ..good }), "strength_cap");
+        assert_eq!(name(FlatJointProps { strength_cap: f64::NAN, ..good }), "strength_cap");
         let bad = FlatJointProps { shear_break: ShearBreak::Residual { cohesion: -1.0 }, ..good };
         assert_eq!(name(bad), "shear_break.cohesion");
         let inf = FlatJointProps { tensile_strength: f64::INFINITY, cohesion: f64::INFINITY, ..good };
@@ -1152,6 +1183,17 @@ mod tests {
         }
 
         #[test]
+        fn no_cap_is_mohr_coulomb_bit_for_bit(
+            coh in 0.0f64..1e8,
+            phi in 0.0f64..1.5,
+            sigma in -1e9f64..1e9,
+        ) {
+            // The faithful law of every verification test, unchanged by the extension.
+            let t = phi.tan();
+            prop_assert_eq!(capped_strength(coh, t, f64::INFINITY, sigma).to_bits(), (coh - sigma * t).to_bits());
+        }
+
+        #[test]
         fn shear_break_exactly_at_mohr_coulomb_strength(
             n in 1usize..=8,
             coh in 1e3f64..1e7,
@@ -1159,12 +1201,15 @@ mod tests {
             compression in 0.0f64..1e7,
             eps in 1e-8f64..1e-3,
             sign in prop::bool::ANY,
+            cap in prop::option::of(1e3f64..2e7),
         ) {
             let mut p = props(n, 0.8, KN, KS, 12.5e-3);
             p.cohesion = coh;
             p.friction_angle = phi;
             p.friction = 0.3;
-            let tau_c = coh + compression * phi.tan();
+            p.strength_cap = cap.unwrap_or(f64::INFINITY);
+            // Mohr–Coulomb, flat above the cap.
+            let tau_c = coh + compression.min(p.strength_cap) * phi.tan();
             let ds = if sign { 1.0 } else { -1.0 } * tau_c / KS;
             for (factor, breaks_expected) in [(1.0 - eps, false), (1.0 + eps, true)] {
                 let mut fj = FlatJoint::install(&p, R_BALL, Some(R_BALL), 1.0, 0.0, true);
@@ -1175,7 +1220,7 @@ mod tests {
                     prop_assert_eq!(breaks.len(), n);
                     for b in &breaks {
                         prop_assert_eq!(b.mode, BreakMode::Shear);
-                        prop_assert!(b.tau > b.sigma.mul_add(-phi.tan(), coh));
+                        prop_assert!(b.tau > p.shear_strength(b.sigma));
                     }
                     prop_assert!(fj.elements().iter().all(|e| e.state == ElementState::BrokenShear));
                     prop_assert_eq!(fj.fs(), 0.0);

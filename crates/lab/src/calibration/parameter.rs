@@ -31,6 +31,10 @@ pub enum Parameter {
     /// `flat_joint.slit_fraction`: the slit (unbonded, no gap) joints; the bonded fraction
     /// takes the rest beside the gapped joints. More unbonded contacts raise mi (Wu & Xu 2016).
     SlitFraction,
+    /// `flat_joint.strength_cap` σ_k (Pa): the compressive stress above which the bonded
+    /// shear strength rises no more (an opt-in extension, off in the starting material when
+    /// absent): it flattens the envelope's tail.
+    StrengthCap,
     /// `linear.effective_modulus` (Pa) of unbonded grain contacts.
     LinearModulus,
     /// `linear.stiffness_ratio` of unbonded grain contacts.
@@ -54,7 +58,7 @@ pub enum Quantity {
 
 impl Parameter {
     /// Every parameter, in the order of the practitioners' sequence.
-    pub const ALL: [Parameter; 12] = [
+    pub const ALL: [Parameter; 13] = [
         Parameter::TensileStrength,
         Parameter::TensileFraction,
         Parameter::FlatJointModulus,
@@ -64,6 +68,7 @@ impl Parameter {
         Parameter::FlatJointFriction,
         Parameter::InstallationGap,
         Parameter::SlitFraction,
+        Parameter::StrengthCap,
         Parameter::LinearModulus,
         Parameter::LinearStiffnessRatio,
         Parameter::LinearFriction,
@@ -81,6 +86,7 @@ impl Parameter {
             Parameter::InstallationGap => "flat_joint.installation_gap",
             Parameter::TensileFraction => "flat_joint.tensile_fraction",
             Parameter::SlitFraction => "flat_joint.slit_fraction",
+            Parameter::StrengthCap => "flat_joint.strength_cap",
             Parameter::LinearModulus => "linear.effective_modulus",
             Parameter::LinearStiffnessRatio => "linear.stiffness_ratio",
             Parameter::LinearFriction => "linear.friction",
@@ -98,6 +104,7 @@ impl Parameter {
             Parameter::FlatJointModulus
             | Parameter::TensileStrength
             | Parameter::Cohesion
+            | Parameter::StrengthCap
             | Parameter::LinearModulus => Quantity::Pressure,
             Parameter::FrictionAngle => Quantity::Angle,
             Parameter::InstallationGap => Quantity::Length,
@@ -134,6 +141,7 @@ impl Parameter {
                     f.tensile_strength.mean * f.props.friction_angle.tan() / f.cohesion.mean
                 }
                 Parameter::SlitFraction => 1.0 - f.bonded_fraction - f.gapped_fraction,
+                Parameter::StrengthCap => f.props.strength_cap,
                 _ => f.installation_gap,
             }),
         }
@@ -238,6 +246,7 @@ fn set(m: &mut Material, p: Parameter, v: f64) {
                     f.props.tensile_strength = sigma_c;
                 }
                 Parameter::SlitFraction => f.bonded_fraction = 1.0 - f.gapped_fraction - v,
+                Parameter::StrengthCap => f.props.strength_cap = v,
                 _ => f.installation_gap = v,
             }
         }

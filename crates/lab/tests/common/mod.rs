@@ -18,6 +18,7 @@ pub fn synthetic_rock() -> Material {
         friction_angle: 49.5f64.to_radians(),
         friction: 0.46,
         shear_break: ShearBreak::DropToZero,
+        strength_cap: f64::INFINITY,
     };
     Material {
         name: "synthetic rock".into(),
