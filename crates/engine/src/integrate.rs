@@ -52,6 +52,7 @@ pub(crate) fn advance(
         disp,
         fixity,
         applied,
+        damping_frame,
         ..
     } = p;
     pos.par_iter_mut()
@@ -80,11 +81,13 @@ pub(crate) fn advance(
             *m_out = m;
             let fix = fixity[i];
             let (im, ii) = (inertial_mass[i], inertial_inertia[i]);
+            // v − 0 is v exactly: without a frame the damping is unchanged bit for bit.
+            let u = damping_frame.get(i).copied().unwrap_or(DVec2::ZERO);
             if !fix.vx {
-                v.x += (f.x + damp(f.x, v.x, ctx.damping)) / im * dt;
+                v.x += (f.x + damp(f.x, v.x - u.x, ctx.damping)) / im * dt;
             }
             if !fix.vy {
-                v.y += (f.y + damp(f.y, v.y, ctx.damping)) / im * dt;
+                v.y += (f.y + damp(f.y, v.y - u.y, ctx.damping)) / im * dt;
             }
             if !fix.spin {
                 *w += (m + damp(m, *w, ctx.damping)) / ii * dt;

@@ -62,6 +62,14 @@ pub struct Particles {
     /// [`Particles::apply`] sets one, so that models without it pay nothing.
     #[serde(default)]
     pub applied: Vec<DVec2>,
+    /// Velocity of the frame each disc's local damping is measured in (m/s): the damping
+    /// force is `−α|F|sign(v − u)`. A machine that drives part of a specimen in steady
+    /// translation (the lower half of a shear box) sets `u` to that motion; in the rest frame
+    /// its discs would never change the sign of v, and the damping would act as a drag of
+    /// α|F| on them instead of damping their vibration. Empty (all at rest) until
+    /// [`Particles::set_damping_frame`] sets one.
+    #[serde(default)]
+    pub damping_frame: Vec<DVec2>,
 }
 
 impl Particles {
@@ -96,7 +104,18 @@ impl Particles {
         if !self.applied.is_empty() {
             self.applied.push(DVec2::ZERO);
         }
+        if !self.damping_frame.is_empty() {
+            self.damping_frame.push(DVec2::ZERO);
+        }
         self.len() - 1
+    }
+
+    /// Sets the velocity of the frame disc `i`'s local damping is measured in (m/s).
+    pub fn set_damping_frame(&mut self, i: usize, velocity: DVec2) {
+        if self.damping_frame.len() != self.len() {
+            self.damping_frame.resize(self.len(), DVec2::ZERO);
+        }
+        self.damping_frame[i] = velocity;
     }
 
     /// Sets the external force on disc `i` (N), replacing the one before.
@@ -165,6 +184,9 @@ impl Particles {
         compact(&mut self.fixity, &map);
         if !self.applied.is_empty() {
             compact(&mut self.applied, &map);
+        }
+        if !self.damping_frame.is_empty() {
+            compact(&mut self.damping_frame, &map);
         }
         map
     }

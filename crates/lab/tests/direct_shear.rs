@@ -168,15 +168,16 @@ fn small_cnl_test_has_a_peak_a_drop_and_balanced_forces() {
     assert!(sm.cracks_before_peak > 0 && sm.cracks_before_peak < sm.cracks.total);
     let first = o.cracks.first().unwrap().step as f64;
     assert!(first < col(&o, "step")[peak]);
-    // Upper and lower shear forces agree near the peak, within 15 % over the rising part
-    // from 50 % of the peak. The lower box needs ~10 % more: local damping (−0.7|F|·sign v
-    // per grain) drags on every grain carried along at v_s, so τ is taken from the upper box,
-    // which does not translate.
+    // The halves are in equilibrium: the lower box pushes as hard as the upper box holds over
+    // the rising part from 50 % of the peak. Damped in the rest frame, the grains carried
+    // along at v_s would feel a drag of α|F| each, and the lower box would need 10–40 % more.
+    let mut worst: f64 = 0.0;
     for i in 0..=peak {
         if tau[i] > 0.5 * tau[peak] {
-            assert!(((up[i] - low[i]) / up[i]).abs() < 0.15, "{i}: {} vs {}", up[i], low[i]);
+            worst = worst.max(((up[i] - low[i]) / up[i]).abs());
         }
     }
+    assert!(worst < 0.04, "upper and lower shear forces differ by up to {:.1} %", 100.0 * worst);
     assert!(sm.moduli["shear_stiffness_pa_per_m"] > 0.0);
     assert!(sm.moduli["dilation_angle_deg"].is_finite());
     assert!(sm.quasi_static.ok, "{:?}", sm.quasi_static);

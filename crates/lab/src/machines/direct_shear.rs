@@ -290,6 +290,17 @@ fn relative_kinetic_energy(w: &World, zones: &[Zone], lower: DVec2, upper: DVec2
     })
 }
 
+/// Measures each grain's local damping in its box's frame, as [`relative_kinetic_energy`]
+/// measures its dynamics. In the rest frame the lower half, carried along at v_s, never
+/// changes the sign of its velocity, so the damping −α|F|sign(v) became a drag of α|F| per
+/// grain instead of damping its vibration: the lower box pushed 40 % harder than the upper
+/// one held at the peak of the main example, and the peak moved −10 % at half the rate.
+fn damp_in_box_frames(w: &mut World, zones: &[Zone], lower: DVec2, upper: DVec2) {
+    for (i, z) in zones.iter().enumerate() {
+        w.particles.set_damping_frame(i, if *z == Zone::Lower { lower } else { upper });
+    }
+}
+
 /// Runs a direct shear test on a shear-block specimen: seating to σn, then shearing to the
 /// maximum displacement (or the post-peak stop). τ and σn are corrected for the shrinking
 /// contact length W − δs (brief §4.4); the nominal τ = F_s/(W·t) is recorded too.
@@ -371,6 +382,7 @@ pub fn run(
     let mut max_err_since_record: f64 = 0.0;
     // The peak shear stress and its history row.
     let mut peak = Peak::above(f64::NEG_INFINITY, 0);
+    let mut frames = (DVec2::NAN, DVec2::NAN);
     loop {
         let ds = w.walls[sb.bottom].disp.x - ds0;
         let dn = w.walls[sb.top].disp.y - dn0;
@@ -387,6 +399,11 @@ pub fn run(
             let stress = servo_step(w, &servo, length, true)?;
             // The first update sees the forces of the last seating step.
             max_err_since_record = max_err_since_record.max(((stress - servo.target) / servo.target).abs());
+        }
+        let upper_v = DVec2::new(0.0, w.walls[sb.top].velocity.y);
+        if frames != (lower_v, upper_v) {
+            frames = (lower_v, upper_v);
+            damp_in_box_frames(w, &zones, lower_v, upper_v);
         }
         cracks.cycle(w)?;
         steps += 1;
@@ -445,6 +462,7 @@ pub fn run(
     for k in sb.upper() {
         w.walls[k].velocity = DVec2::ZERO;
     }
+    w.particles.damping_frame.clear();
     let timestep_s = w.dt()?;
 
     // Results.
