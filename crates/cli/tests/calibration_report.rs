@@ -52,6 +52,8 @@ fn odd_values() -> Vec<(Parameter, f64)> {
         (Parameter::FrictionAngle, 52.345_678_f64.to_radians()),
         (Parameter::FlatJointFriction, 0.512_345_67),
         (Parameter::InstallationGap, 4.321_098_7e-5),
+        // Absent from the example file: the key is inserted.
+        (Parameter::StrengthCap, 23.456_789e6),
     ]
 }
 
