@@ -2,6 +2,7 @@
 //! squeezed between two flat platens that approach at a constant rate until the force has
 //! dropped after its peak; the indirect tensile strength follows from the peak force.
 
+use super::damping_frame::End;
 use super::loading::{Record, ToFailure};
 use super::outcome::{Outcome, Progress, Summary};
 use super::record::{Cracks, History};
@@ -209,7 +210,9 @@ pub fn run(
     let mut history = History::new(&COLUMNS);
     let loading =
         ToFailure { record_every: s.record_every, post_peak: s.post_peak, max_strain: s.max_strain };
-    let failed = loading.run(w, &mut cracks, &mut history, progress, |w, steps, counts| {
+    // The jaws close at ±v on the disc's top and bottom: the mean flow of the disc.
+    let flow = (End { y: -0.5 * diameter, v }, End { y: 0.5 * diameter, v: -v });
+    let failed = loading.run(w, &mut cracks, &mut history, progress, flow, |w, steps, counts| {
         let closure = (w.walls[b].disp.y - disp0_b) - (w.walls[tp].disp.y - disp0_t);
         let force = axial_force(w, &bottom, &top);
         let stress = brazilian_strength(force, diameter, t);

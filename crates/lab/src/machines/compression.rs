@@ -9,6 +9,7 @@
 //! ("volumetric") strain of 2D is ε_v = ε_a + ε_r, negative when the specimen dilates; and
 //! ν = −dε_r/dε_a is positive for a bulging specimen.
 
+use super::damping_frame::{self, End};
 use super::membrane::Membrane;
 use super::outcome::{Outcome, Progress, Summary};
 use super::peak::Peak;
@@ -386,6 +387,9 @@ pub fn run(
     let mut peak = Peak::above(f64::NEG_INFINITY, (0u64, 0.0));
     loop {
         hold(w, s.confinement);
+        // The platens close at ±v: the mean flow the damping is measured from.
+        let (yb, yt) = (w.walls[rig.bottom].a.y, w.walls[rig.top].a.y);
+        damping_frame::axial_flow(w, End { y: yb, v }, End { y: yt, v: -v });
         cracks.cycle(w)?;
         let k = w.step - step0;
         if let Some(l) = &lateral {
@@ -416,6 +420,7 @@ pub fn run(
             break;
         }
     }
+    damping_frame::clear(w);
     let steps = w.step - step0;
     let dt = w.dt()?;
 

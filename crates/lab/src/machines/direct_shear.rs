@@ -8,6 +8,7 @@
 //! then moves in +x at the shear velocity while the upper box is held horizontally and the
 //! top wall keeps servoing σn (CNL) or σn0 + k·δn (CNS).
 
+use super::damping_frame;
 use super::outcome::{Outcome, Progress, Summary};
 use super::peak::Peak;
 use super::quasi_static::{QuasiStatic, inertial_number};
@@ -290,17 +291,6 @@ fn relative_kinetic_energy(w: &World, zones: &[Zone], lower: DVec2, upper: DVec2
     })
 }
 
-/// Measures each grain's local damping in its box's frame, as [`relative_kinetic_energy`]
-/// measures its dynamics. In the rest frame the lower half, carried along at v_s, never
-/// changes the sign of its velocity, so the damping −α|F|sign(v) became a drag of α|F| per
-/// grain instead of damping its vibration: the lower box pushed 40 % harder than the upper
-/// one held at the peak of the main example, and the peak moved −10 % at half the rate.
-fn damp_in_box_frames(w: &mut World, zones: &[Zone], lower: DVec2, upper: DVec2) {
-    for (i, z) in zones.iter().enumerate() {
-        w.particles.set_damping_frame(i, if *z == Zone::Lower { lower } else { upper });
-    }
-}
-
 /// Runs a direct shear test on a shear-block specimen: seating to σn, then shearing to the
 /// maximum displacement (or the post-peak stop). τ and σn are corrected for the shrinking
 /// contact length W − δs (brief §4.4); the nominal τ = F_s/(W·t) is recorded too.
@@ -403,7 +393,7 @@ pub fn run(
         let upper_v = DVec2::new(0.0, w.walls[sb.top].velocity.y);
         if frames != (lower_v, upper_v) {
             frames = (lower_v, upper_v);
-            damp_in_box_frames(w, &zones, lower_v, upper_v);
+            damping_frame::boxes(w, &zones, lower_v, upper_v);
         }
         cracks.cycle(w)?;
         steps += 1;
@@ -462,7 +452,7 @@ pub fn run(
     for k in sb.upper() {
         w.walls[k].velocity = DVec2::ZERO;
     }
-    w.particles.damping_frame.clear();
+    damping_frame::clear(w);
     let timestep_s = w.dt()?;
 
     // Results.

@@ -2,6 +2,7 @@
 //! given prescribed velocities that pull the bar apart; there are no walls, so the axial
 //! stress comes from measurement circles in the body, checked against the grip reaction.
 
+use super::damping_frame::End;
 use super::loading::{Record, ToFailure};
 use super::outcome::{Outcome, Progress, Summary};
 use super::record::{Cracks, History};
@@ -124,7 +125,10 @@ pub fn run(
     let mut history = History::new(&COLUMNS);
     let loading =
         ToFailure { record_every: s.record_every, post_peak: s.post_peak, max_strain: s.max_strain };
-    let failed = loading.run(w, &mut cracks, &mut history, progress, |w, steps, counts| {
+    // The grips' faces pull apart at ±v: the mean flow of the body.
+    let face = 0.5 * height - grip;
+    let flow = (End { y: -face, v: -v }, End { y: face, v });
+    let failed = loading.run(w, &mut cracks, &mut history, progress, flow, |w, steps, counts| {
         let elapsed = w.time - time0;
         let strain = 2.0 * v * elapsed / height;
         let stress = circle_stress(w, &circles);

@@ -3,6 +3,7 @@
 //! row, the peak is updated and the test stops once the stress has dropped after the peak
 //! (or a safety strain is reached).
 
+use super::damping_frame::{self, End};
 use super::outcome::Progress;
 use super::peak::{Peak, Row};
 use super::quasi_static::{QuasiStatic, inertial_number};
@@ -42,19 +43,37 @@ pub(crate) struct Failed {
 }
 
 impl ToFailure {
-    /// Loads the specimen, which the machine has set in motion. `record` measures a record
-    /// step, given the steps since the start of loading and the cracks so far.
+    /// Loads the specimen, which the machine has set in motion. `flow` gives the mean flow
+    /// the local damping is measured from ([`damping_frame::axial_flow`]), refreshed at every
+    /// record step; `record` measures a record step, given the steps since the start of
+    /// loading and the cracks so far.
     pub fn run(
         &self,
         w: &mut World,
         cracks: &mut Cracks,
         history: &mut History,
         progress: &mut dyn FnMut(Progress),
+        flow: (End, End),
         mut record: impl FnMut(&World, u64, &CrackCounts) -> Record,
+    ) -> Result<Failed, EngineError> {
+        let result = self.load(w, cracks, history, progress, flow, &mut record);
+        damping_frame::clear(w);
+        result
+    }
+
+    fn load(
+        &self,
+        w: &mut World,
+        cracks: &mut Cracks,
+        history: &mut History,
+        progress: &mut dyn FnMut(Progress),
+        (bottom, top): (End, End),
+        record: &mut impl FnMut(&World, u64, &CrackCounts) -> Record,
     ) -> Result<Failed, EngineError> {
         let step0 = w.step;
         let mut peak = Peak::above(0.0, Row::default());
         loop {
+            damping_frame::axial_flow(w, bottom, top);
             cracks.run(w, self.record_every)?;
             cracks.take(w);
             let counts = cracks.counts;

@@ -7,6 +7,7 @@
 pub mod analysis;
 pub mod brazilian;
 pub mod compression;
+mod damping_frame;
 pub mod direct_shear;
 pub mod direct_tension;
 mod loading;
