@@ -51,8 +51,9 @@ pub struct RunArgs {
     pub vtk_every: Option<u64>,
 }
 
-/// A relative change of the peak at half the rate from this on is a warning.
-pub const RATE_CHANGE_LIMIT: f64 = 0.05;
+/// A relative change of the peak at half the rate from this on is a warning: the 2 % the
+/// examples' and the calibration's default rates are chosen to meet (issue 15).
+pub const RATE_CHANGE_LIMIT: f64 = 0.02;
 
 /// Largest move of CI or CD (points of the peak) at half the loading rate for the thresholds
 /// to count as converged in the rate (issue 16).
@@ -568,11 +569,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_rate_check_flags_five_percent() {
+    fn the_rate_check_flags_two_percent() {
         let rc = RateCheck::new(10e6, 10.6e6);
         assert!((rc.relative_change - 0.06).abs() < 1e-12 && !rc.ok());
-        assert!(RateCheck::new(10e6, 9.7e6).ok());
-        assert!(!RateCheck::new(10e6, 9.5e6).ok());
+        assert!(RateCheck::new(10e6, 9.85e6).ok());
+        assert!(!RateCheck::new(10e6, 9.75e6).ok());
     }
 
     #[test]

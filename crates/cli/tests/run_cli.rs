@@ -316,6 +316,43 @@ fn a_tiny_direct_shear_test_runs_end_to_end() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// `--check-rate` reruns the test at half the rate into `half-rate/` and writes into the
+/// summary what it compared: the two peaks and CI and CD of the two summaries, exactly.
+#[test]
+fn the_rate_check_compares_the_two_runs_it_wrote() {
+    let dir = scratch("rate-check");
+    let (out_dir, out) = tiny_runs::run_tiny_with(&dir, "ucs", tiny_runs::TINY_UCS_BODY, &["--check-rate"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("at half the rate"), "{stdout}");
+    let read = |p: &std::path::Path| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(p.join("summary.json")).unwrap()).unwrap()
+    };
+    let (full, half) = (read(&out_dir), read(&out_dir.join("half-rate")));
+    let rc = &full["rate_check"];
+    let peak = |s: &serde_json::Value| s["peak_strength_pa"].as_f64().unwrap();
+    assert_eq!(rc["peak_full_pa"].as_f64(), Some(peak(&full)));
+    assert_eq!(rc["peak_half_pa"].as_f64(), Some(peak(&half)));
+    let change = (peak(&half) - peak(&full)) / peak(&full);
+    assert!((rc["relative_change"].as_f64().unwrap() - change).abs() < 1e-12, "{rc}");
+    // The half-rate run is the same test at half the strain rate.
+    let rate = |s: &serde_json::Value| s["conditions"]["strain_rate_per_s"].as_f64().unwrap();
+    assert_eq!(rate(&half), 0.5 * rate(&full));
+    for key in ["ci", "cd"] {
+        let pct = |s: &serde_json::Value| s["thresholds"]["chosen"][key]["percent_of_peak"].as_f64();
+        match (pct(&full), pct(&half)) {
+            (Some(a), Some(b)) => {
+                assert_eq!(rc[key]["full_percent"].as_f64(), Some(a), "{rc}");
+                assert_eq!(rc[key]["half_percent"].as_f64(), Some(b), "{rc}");
+                assert!((rc[key]["moved_points"].as_f64().unwrap() - (b - a)).abs() < 1e-12, "{rc}");
+            }
+            _ => assert!(rc[key].is_null(), "{key} compared without both runs: {rc}"),
+        }
+    }
+    assert_no_temporaries(&out_dir);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 #[test]
 fn a_bad_test_file_fails_before_any_work() {
     let dir = scratch("bad");

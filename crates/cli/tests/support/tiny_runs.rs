@@ -8,6 +8,12 @@ use std::process::{Command, Output};
 /// 2 threads into `dir/<name>`, and returns the output folder and what `rockdem run` printed.
 #[allow(dead_code)]
 pub fn run_tiny(dir: &Path, name: &str, body: &str) -> (PathBuf, Output) {
+    run_tiny_with(dir, name, body, &[])
+}
+
+/// [`run_tiny`] with more arguments to `rockdem run`.
+#[allow(dead_code)]
+pub fn run_tiny_with(dir: &Path, name: &str, body: &str, args: &[&str]) -> (PathBuf, Output) {
     let material = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/materials/synthetic-rock.toml");
     let test = format!("material = \"{}\"\n{body}", material.display().to_string().replace('\\', "/"));
     let file = dir.join(format!("{name}.toml"));
@@ -19,6 +25,7 @@ pub fn run_tiny(dir: &Path, name: &str, body: &str) -> (PathBuf, Output) {
         .arg("--out")
         .arg(&out_dir)
         .args(["--quiet", "--threads", "2"])
+        .args(args)
         .output()
         .expect("rockdem runs");
     (out_dir, out)
@@ -39,6 +46,10 @@ pub fn run_tiny_shear(dir: &Path) -> (PathBuf, Output) {
 /// The tiny UCS: a 10 × 20 mm specimen loaded to 80 % of its peak after it.
 const TINY_UCS: &str = "test = \"ucs\"\nshape = \"rectangle:10mmx20mm\"\nseed = 3\n[loading]\nstrain_rate = \"2 /s\"\n\
      [record]\nevery = 20\n";
+
+/// The tiny UCS test file's body.
+#[allow(dead_code)]
+pub const TINY_UCS_BODY: &str = TINY_UCS;
 
 /// The tiny UCS into `dir/ucs`.
 #[allow(dead_code)]
