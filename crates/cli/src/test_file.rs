@@ -139,7 +139,10 @@ impl Loading {
             Loading::Ucs(s) | Loading::Biaxial { settings: s, .. } => s.strain_rate *= 0.5,
             Loading::Brazilian(s) => s.strain_rate *= 0.5,
             Loading::DirectTension(s) => s.strain_rate *= 0.5,
-            Loading::DirectShear(s) => s.shear_velocity *= 0.5,
+            Loading::DirectShear(s) => {
+                s.shear_velocity *= 0.5;
+                s.post_peak_velocity = s.post_peak_velocity.map(|v| 0.5 * v);
+            }
         }
         l
     }
@@ -152,7 +155,12 @@ impl Loading {
             }
             Loading::Brazilian(s) => format!("strain rate {} /s", s.strain_rate),
             Loading::DirectTension(s) => format!("strain rate {} /s", s.strain_rate),
-            Loading::DirectShear(s) => format!("shear velocity {} m/s", s.shear_velocity),
+            Loading::DirectShear(s) => match s.post_peak_velocity {
+                Some(v) if v != s.shear_velocity => {
+                    format!("shear velocity {} m/s, {v} m/s past the peak", s.shear_velocity)
+                }
+                _ => format!("shear velocity {} m/s", s.shear_velocity),
+            },
         }
     }
 }
@@ -680,6 +688,7 @@ pub(crate) fn read_loading(k: &mut Keys<'_, '_, '_, '_>, test: Test) -> Result<L
             k.quantity("normal_stress", Kind::Pressure, &mut s.normal_stress)?;
             k.optional("normal_stiffness", Kind::StiffnessPerLength, &mut s.normal_stiffness)?;
             k.quantity("shear_velocity", Kind::Velocity, &mut s.shear_velocity)?;
+            k.optional("post_peak_velocity", Kind::Velocity, &mut s.post_peak_velocity)?;
             k.optional("box_gap", Kind::Length, &mut s.box_gap)?;
             k.optional("max_shear_displacement", Kind::Length, &mut s.max_shear_displacement)?;
             k.optional("post_peak", Kind::Dimensionless, &mut s.post_peak)?;

@@ -102,6 +102,8 @@ fn absent_keys_take_the_machines_defaults() {
     assert_eq!((s.shear_velocity, s.record_every, s.normal_stress), (0.05, 7, 1e6));
     let Loading::DirectShear(half) = tf.loading.half_rate() else { panic!() };
     assert_eq!(half.shear_velocity, 0.025);
+    // The post-peak speed-up is halved with it (the machine's default 0.25 m/s).
+    assert_eq!((s.post_peak_velocity, half.post_peak_velocity), (Some(0.25), Some(0.125)));
 }
 
 #[test]

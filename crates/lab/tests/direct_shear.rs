@@ -6,7 +6,7 @@ mod common;
 use common::synthetic_rock;
 use rockdem_engine::EngineError;
 use rockdem_lab::genesis::genesis;
-use rockdem_lab::machines::direct_shear::{self, DirectShearSettings, cns_target, shear_box};
+use rockdem_lab::machines::direct_shear::{self, DirectShearSettings, SPEED_UP_DROP, cns_target, shear_box};
 use rockdem_lab::machines::outcome::Outcome;
 use rockdem_lab::shape::{Shape, Zone};
 use rockdem_lab::specimen::Specimen;
@@ -182,6 +182,31 @@ fn small_cnl_test_has_a_peak_a_drop_and_balanced_forces() {
     assert!(sm.moduli["dilation_angle_deg"].is_finite());
     assert!(sm.quasi_static.ok, "{:?}", sm.quasi_static);
     assert_eq!(sm.test, "direct_shear");
+}
+
+/// The post-peak speed-up: nothing changes before τ has fallen to 80 % of its peak (the run
+/// is bit for bit the one without it up to there), and the lower box then reaches the
+/// post-peak velocity exactly.
+#[test]
+fn the_speed_up_starts_past_the_peak_and_changes_nothing_before() {
+    let vp = 0.3;
+    let fast = DirectShearSettings { post_peak_velocity: Some(vp), ..settings() };
+    let constant = DirectShearSettings { post_peak_velocity: None, ..settings() };
+    let run = |s: &DirectShearSettings| direct_shear::run(block(), s, &mut |_| {}).unwrap();
+    let (a, b) = (run(&fast), run(&constant));
+    let at = a.summary.conditions["speed_up_shear_displacement_m"];
+    let (ds, tau) = (col(&a, "shear_displacement_m"), col(&a, "shear_stress_pa"));
+    let k = ds.iter().position(|&d| d == at).expect("the speed-up displacement is a record's");
+    let peak = a.summary.peak_strength_pa;
+    assert!(tau[k] <= SPEED_UP_DROP * peak && ds[k] > a.summary.conditions["peak_shear_displacement_m"]);
+    assert_eq!(a.history.rows[..=k], b.history.rows[..=k], "the run before the speed-up is unchanged");
+    assert_eq!(b.summary.peak_strength_pa, peak);
+    // The last records move at the post-peak velocity (the wall's, prescribed).
+    let t = col(&a, "time_s");
+    let n = ds.len() - 1;
+    let v = (ds[n] - ds[n - 1]) / (t[n] - t[n - 1]);
+    assert!((v - vp).abs() < 1e-6 * vp, "lower box at {v} m/s after the speed-up, expected {vp}");
+    assert!(!b.summary.conditions.contains_key("speed_up_shear_displacement_m"));
 }
 
 #[test]
