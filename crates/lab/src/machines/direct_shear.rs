@@ -431,7 +431,6 @@ pub fn run(
         let fs_lower: f64 = -sb.lower().iter().map(|&k| w.walls[k].force.x).sum::<f64>();
         let tau = fs_upper / (length * t);
         let sigma_n = w.walls[sb.top].force.y / (length * t);
-        let upper_v = DVec2::new(0.0, w.walls[sb.top].velocity.y);
         history.push(vec![
             w.step as f64,
             w.time,
