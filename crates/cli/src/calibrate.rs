@@ -4,6 +4,7 @@
 
 use crate::calibration_file;
 use crate::calibration_report::{self, Accuracy, Inputs, TargetRow};
+use crate::pool::{JOURNAL, ManyRuns};
 use anyhow::{Context, bail};
 use rockdem_lab::calibration::driver::calibrate;
 use rockdem_lab::calibration::journal::{EvaluationRecord, Journal};
@@ -16,28 +17,17 @@ use std::time::Instant;
 pub struct CalibrateArgs {
     /// Calibration file (docs/calibration.md).
     pub file: PathBuf,
-    /// Output folder: the journal, the calibrated material, summary.json and report.html.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// Continue the calibration whose journal is in the output folder: completed tests are
-    /// not run again, and the result is the one an uninterrupted run would have given.
-    #[arg(long)]
-    pub resume: bool,
-    /// Worker threads (default: all cores). The result does not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// No line per evaluation.
-    #[arg(long)]
-    pub quiet: bool,
+    /// The output folder (the journal, the calibrated material, summary.json, report.html),
+    /// resuming and threads.
+    #[command(flatten)]
+    pub runs: ManyRuns,
 }
 
-/// The journal's file name in the output folder.
-pub const JOURNAL: &str = "journal.jsonl";
-
 /// Runs the command.
-pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
+pub fn run(cal: &CalibrateArgs) -> anyhow::Result<()> {
+    let args = &cal.runs;
     let started = Instant::now();
-    let cf = calibration_file::load(&args.file)?;
+    let cf = calibration_file::load(&cal.file)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
     let path = args.out.join(JOURNAL);
@@ -50,12 +40,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         ),
         (false, false) => Journal::create(&path),
     };
-    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
-    if threads == 0 {
-        bail!("--threads 0: expected at least 1 thread");
-    }
-    let pool =
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("starting the thread pool")?;
+    let (_, pool) = crate::pool::pool(args.threads)?;
     let lab = MaterialLab {
         start: cf.material.clone(),
         ties: cf.ties,
@@ -70,7 +55,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     };
     let calibrated = pool
         .install(|| calibrate(&cf.problem, &lab, &mut journal, &mut observe))
-        .with_context(|| format!("the calibration of {} failed", args.file.display()))?;
+        .with_context(|| format!("the calibration of {} failed", cal.file.display()))?;
     let material_text = calibration_report::material_file(
         &cf.material_text,
         &cf.material,

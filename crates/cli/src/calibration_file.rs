@@ -16,7 +16,7 @@ use crate::material_file;
 use crate::test_file::{
     Keys, Loading, Reader, Test, key_span, read_loading, sigma3_dir, string, unknown_keys,
 };
-use crate::toml_errors::{FileError, Source, quantity};
+use crate::toml_errors::{FileError, Source, quantity, read_config};
 use crate::units::Kind;
 use rockdem_lab::calibration::driver::{Budget, Problem, Search, Varied};
 use rockdem_lab::calibration::parameter::{Parameter, Quantity, Ties, apply};
@@ -90,27 +90,16 @@ type Value<'i> = Spanned<DeValue<'i>>;
 /// folder), and checks both against each other: the varied parameters must be in the
 /// material, and its values within their bounds.
 pub fn load(path: &Path) -> Result<CalibrationFile, FileError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        Source { text: "", file: &file }.error(
-            None,
-            None,
-            None,
-            format!("cannot read the calibration file: {e}"),
-        )
-    })?;
-    let base = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let src = Source { text: &text, file: &file };
+    let f = read_config(path, "calibration file")?;
+    let (text, file, base) = (&f.text, &f.name, f.base.as_path());
+    let src = Source { text, file };
     let doc = DeTable::parse(&text).map_err(|e| src.toml_error(&e, "invalid TOML: "))?;
     let root = doc.get_ref();
     unknown_keys(&src, root, "", &TOP_KEYS)?;
 
     let (material_path, material_text, material) = starting_material(&src, root, base)?;
     let ties = Ties::of(&material);
-    let seeds = seeds(&src, root)?;
+    let seeds = seeds(&src, root, &[1])?;
     let budget = budget(&src, sub_table(&src, root, "budget", "budget")?)?;
     let (stage_iterations, stage_tolerance) = stages(&src, sub_table(&src, root, "stages", "stages")?)?;
     let search_table = sub_table(&src, root, "search", "search")?;
@@ -143,7 +132,7 @@ pub fn load(path: &Path) -> Result<CalibrationFile, FileError> {
 }
 
 /// The sub-table `key` of `parent`, if given; `path` names it in errors.
-fn sub_table<'t, 'i>(
+pub(crate) fn sub_table<'t, 'i>(
     src: &Source<'_>,
     parent: &'t DeTable<'i>,
     key: &str,
@@ -218,9 +207,9 @@ fn starting_material(
     Ok((path, text, material))
 }
 
-/// `seeds`: distinct whole numbers, at least one; `[1]` when absent.
-fn seeds(src: &Source<'_>, root: &DeTable<'_>) -> Result<Vec<u64>, FileError> {
-    let Some(v) = root.get("seeds") else { return Ok(vec![1]) };
+/// `seeds`: distinct whole numbers, at least one; `default` when absent.
+pub(crate) fn seeds(src: &Source<'_>, root: &DeTable<'_>, default: &[u64]) -> Result<Vec<u64>, FileError> {
+    let Some(v) = root.get("seeds") else { return Ok(default.to_vec()) };
     let DeValue::Array(items) = v.get_ref() else {
         return Err(src.at(v.span(), "seeds", "expected a list of whole numbers >= 0, e.g. [1, 2]".into()));
     };

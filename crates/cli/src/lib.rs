@@ -14,6 +14,7 @@ pub mod material_file;
 pub mod material_writer;
 pub mod outputs;
 pub mod plots;
+pub mod pool;
 pub mod progress;
 pub mod replot;
 pub mod report;

@@ -61,7 +61,7 @@ pub const THRESHOLD_MOVE_LIMIT: f64 = 2.0;
 
 /// One machine run with its settings.
 #[derive(Clone, Debug)]
-enum Machine {
+pub(crate) enum Machine {
     Compression(CompressionSettings),
     Brazilian(BrazilianSettings),
     DirectTension(DirectTensionSettings),
@@ -69,7 +69,29 @@ enum Machine {
 }
 
 impl Machine {
-    fn run(&self, specimen: Specimen, progress: &mut dyn FnMut(Progress)) -> Result<Outcome, EngineError> {
+    /// The machine of `loading` at one condition of a study: σ3 of a biaxial test, σn (the
+    /// initial one under CNS) of a direct shear; `None` keeps the file's.
+    pub(crate) fn at(loading: &Loading, condition: Option<f64>) -> Machine {
+        match (loading, condition) {
+            (Loading::Ucs(s), _) => Machine::Compression(*s),
+            (Loading::Biaxial { settings, sigma3, .. }, c) => {
+                Machine::Compression(CompressionSettings { confinement: c.unwrap_or(sigma3[0]), ..*settings })
+            }
+            (Loading::Brazilian(s), _) => Machine::Brazilian(s.clone()),
+            (Loading::DirectTension(s), _) => Machine::DirectTension(s.clone()),
+            (Loading::DirectShear(s), c) => Machine::DirectShear(DirectShearSettings {
+                normal_stress: c.unwrap_or(s.normal_stress),
+                ..s.clone()
+            }),
+        }
+    }
+
+    /// Runs the test on `specimen`.
+    pub(crate) fn run(
+        &self,
+        specimen: Specimen,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<Outcome, EngineError> {
         match self {
             Machine::Compression(s) => compression::run(specimen, s, progress),
             Machine::Brazilian(s) => brazilian::run(specimen, s, progress),
@@ -88,27 +110,19 @@ struct Job {
 
 /// The tests a loading stands for: one, or one per σ3 of a biaxial list.
 fn jobs_of(loading: &Loading) -> Vec<Job> {
-    let one = |machine| vec![Job { dir: PathBuf::new(), sigma3: None, machine }];
     match loading {
-        Loading::Ucs(s) => one(Machine::Compression(*s)),
-        Loading::Biaxial { settings, sigma3, list: false } => {
-            vec![Job {
-                dir: PathBuf::new(),
-                sigma3: Some(sigma3[0]),
-                machine: Machine::Compression(*settings),
-            }]
-        }
-        Loading::Biaxial { settings, sigma3, list: true } => sigma3
+        Loading::Biaxial { sigma3, list: true, .. } => sigma3
             .iter()
             .map(|&c| Job {
                 dir: PathBuf::from(sigma3_dir(c)),
                 sigma3: Some(c),
-                machine: Machine::Compression(CompressionSettings { confinement: c, ..*settings }),
+                machine: Machine::at(loading, Some(c)),
             })
             .collect(),
-        Loading::Brazilian(s) => one(Machine::Brazilian(s.clone())),
-        Loading::DirectTension(s) => one(Machine::DirectTension(s.clone())),
-        Loading::DirectShear(s) => one(Machine::DirectShear(s.clone())),
+        Loading::Biaxial { sigma3, list: false, .. } => {
+            vec![Job { dir: PathBuf::new(), sigma3: Some(sigma3[0]), machine: Machine::at(loading, None) }]
+        }
+        _ => vec![Job { dir: PathBuf::new(), sigma3: None, machine: Machine::at(loading, None) }],
     }
 }
 
@@ -120,12 +134,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         SpecimenSource::Genesis { material, .. } => Some(crate::material_file::load(material)?),
         SpecimenSource::File(_) => None,
     };
-    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
-    if threads == 0 {
-        bail!("--threads 0: expected at least 1 thread");
-    }
-    let pool =
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("starting the thread pool")?;
+    let (_, pool) = crate::pool::pool(args.threads)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
     pool.install(|| run_file(args, &tf, material))

@@ -10,7 +10,7 @@
 //! have the same form as material-file errors ([`crate::toml_errors`]).
 
 use crate::genesis::parse_shape;
-use crate::toml_errors::{FileError, Source, quantity};
+use crate::toml_errors::{FileError, Source, quantity, read_config};
 use crate::units::Kind;
 use rockdem_engine::EngineError;
 use rockdem_lab::acoustic::AcousticSettings;
@@ -188,15 +188,8 @@ pub fn sigma3_dir(sigma3: f64) -> String {
 
 /// Reads the test file at `path`; relative paths in it are relative to its folder.
 pub fn load(path: &Path) -> Result<TestFile, TestFileError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        Source { text: "", file: &file }.error(None, None, None, format!("cannot read the test file: {e}"))
-    })?;
-    let base = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    parse(&text, &file, base)
+    let f = read_config(path, "test file")?;
+    parse(&f.text, &f.name, &f.base)
 }
 
 /// The top-level keys.
@@ -315,6 +308,27 @@ fn table<'t, 'i>(
     }
 }
 
+/// The file named at `key`, relative to `base`, the folder of the `owner` file ("test",
+/// "study"), which must exist; `what` names it in the error.
+pub(crate) fn existing_file(
+    src: &Source<'_>,
+    v: &Spanned<DeValue<'_>>,
+    key: &str,
+    base: &Path,
+    what: &str,
+    owner: &str,
+) -> Result<PathBuf, FileError> {
+    let path = base.join(string(src, v, key)?);
+    if path.is_file() {
+        return Ok(path);
+    }
+    let message = format!(
+        "cannot find the {what} {}: expected a file, with a path relative to the {owner} file's folder",
+        path.display()
+    );
+    Err(src.at(v.span(), key, message))
+}
+
 /// `material` + `shape` + `seed`, or `specimen`.
 fn specimen_source(
     src: &Source<'_>,
@@ -322,22 +336,8 @@ fn specimen_source(
     test: Test,
     base: &Path,
 ) -> Result<SpecimenSource, FileError> {
-    let existing = |key: &str, v: &Spanned<DeValue<'_>>, what: &str| -> Result<PathBuf, FileError> {
-        let rel = string(src, v, key)?;
-        let path = base.join(rel);
-        if path.is_file() {
-            Ok(path)
-        } else {
-            Err(src.at(
-                v.span(),
-                key,
-                format!(
-                    "cannot find the {what} {}: expected a file, with a path relative to the test file's folder",
-                    path.display()
-                ),
-            ))
-        }
-    };
+    let existing =
+        |key: &str, v: &Spanned<DeValue<'_>>, what: &str| existing_file(src, v, key, base, what, "test");
     match (root.get("material"), root.get("specimen")) {
         (Some(_), Some(s)) => Err(src.at_key(
             key_span(root, "specimen", s),

@@ -184,6 +184,30 @@ impl Source<'_> {
     }
 }
 
+/// A configuration file read whole: its text, its name as the user gave it (for errors) and
+/// the folder its relative paths start from.
+pub struct ConfigFile {
+    /// The whole text.
+    pub text: String,
+    /// The path as given.
+    pub name: String,
+    /// The folder holding it (`.` for a bare file name).
+    pub base: std::path::PathBuf,
+}
+
+/// Reads the configuration file at `path`; `what` names it in the error ("test file").
+pub fn read_config(path: &std::path::Path, what: &str) -> Result<ConfigFile, FileError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Source { text: "", file: &name }.error(None, None, None, format!("cannot read the {what}: {e}"))
+    })?;
+    let base = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    Ok(ConfigFile { text, name, base })
+}
+
 /// A quantity of `kind` from a parsed TOML value: a number is SI, a string holds a number
 /// and a unit. Anything else is refused with what was expected.
 pub fn quantity(
