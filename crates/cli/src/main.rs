@@ -1,7 +1,7 @@
 //! `rockdem`: the command line of the virtual rock laboratory.
 
 use clap::{Parser, Subcommand};
-use rockdem::{bench, calibrate, envelope, genesis, replot, run, thresholds};
+use rockdem::{bench, calibrate, envelope, genesis, replot, run, study, thresholds};
 
 /// rockdem — a 2D bonded-particle virtual rock laboratory.
 #[derive(Parser)]
@@ -29,6 +29,11 @@ enum Command {
     /// Find crack initiation (CI) and crack damage (CD) from a cumulative crack count against
     /// stress (or strain, displacement, time) in a CSV file (docs/outputs.md).
     Thresholds(thresholds::ThresholdsArgs),
+    /// Run a whole crack-threshold study over many specimen seeds (docs/study.md): the UCS,
+    /// Brazilian, biaxial series and direct shear of every seed, resumably and in parallel,
+    /// then the tables against the laboratory, the thresholds with their seed spread, the
+    /// figures and one report.
+    Study(study::StudyArgs),
     /// Redraw every figure of a `rockdem run` output folder from its files, and write its
     /// report.html (one self-contained page) again.
     Plot(replot::PlotArgs),
@@ -42,6 +47,7 @@ fn main() -> anyhow::Result<()> {
         Command::Run(args) => run::run(&args),
         Command::Envelope(args) => envelope::run(&args),
         Command::Thresholds(args) => thresholds::run(&args),
+        Command::Study(args) => study::run(&args),
         Command::Plot(args) => replot::run(&args),
     }
 }

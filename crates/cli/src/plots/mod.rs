@@ -8,6 +8,7 @@
 
 mod convergence;
 mod envelope;
+mod seed_curves;
 mod shear;
 mod specimen;
 mod stress;
@@ -15,6 +16,7 @@ mod thresholds;
 
 pub use convergence::convergence_plot;
 pub use envelope::envelope_plot;
+pub use seed_curves::{SeedCurve, seed_curves};
 pub use shear::shear_curves;
 pub use specimen::{CrackSegment, DiscColour, EventMark, SPECIMEN_WIDTH, specimen_plot};
 pub use stress::{Mark, stress_curve};
