@@ -289,12 +289,14 @@ fn run_pending(
     })
 }
 
-/// A rough relative cost of a job, to start the long ones first: confined compression
-/// takes longer the higher σ3, the direct shear slides a long way past its peak.
+/// A rough relative cost of a job, to start the long ones first, from the example study's
+/// timings on one thread (BENCHMARKS.md): a direct shear, which slides a long way past its
+/// peak, and a biaxial test at 4 MPa take 4–6 minutes, confined compression the less the
+/// lower σ3 (about 2 minutes unconfined), a UCS 1.5 minutes and a Brazilian disc seconds.
 fn cost(job: &Job) -> f64 {
     match job.test {
-        Test::Biaxial => 2.0 + job.condition.unwrap_or(0.0) * 1e-6,
-        Test::DirectShear => 2.0,
+        Test::DirectShear => 5.0,
+        Test::Biaxial => 2.0 + 0.75 * job.condition.unwrap_or(0.0) * 1e-6,
         _ => 1.0,
     }
 }
