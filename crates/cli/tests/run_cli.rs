@@ -37,9 +37,12 @@ fn every_example_parses_and_validates() {
     let mut seen = Vec::new();
     for entry in std::fs::read_dir(examples()).unwrap() {
         let path = entry.unwrap().path();
-        // Calibration files are checked in calibrate_cli.rs.
-        let calibration = path.file_name().is_some_and(|n| n.to_string_lossy().starts_with("calibrate-"));
-        if path.extension().is_some_and(|e| e == "toml") && !calibration {
+        // Calibration and study files are checked in calibrate_cli.rs and study_cli.rs.
+        let other = path.file_name().is_some_and(|n| {
+            let n = n.to_string_lossy();
+            n.starts_with("calibrate-") || n.starts_with("study-")
+        });
+        if path.extension().is_some_and(|e| e == "toml") && !other {
             let tf = test_file::load(&path).unwrap_or_else(|e| panic!("{e}"));
             let name = path.file_stem().unwrap().to_string_lossy().into_owned();
             seen.push(name.clone());

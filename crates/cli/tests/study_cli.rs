@@ -407,3 +407,22 @@ fn a_study_of_a_calibration_runs_it_first_and_tests_its_calibrated_material() {
     ok(&study(&file, &out, &["--quiet", "--resume"]));
     assert_eq!(std::fs::read(out.join("calibration/calibrated-material.toml")).unwrap(), calibrated);
 }
+
+#[test]
+fn the_example_study_is_the_calibrated_rock_at_the_laboratory_conditions() {
+    let st = rockdem::study_file::load(&examples().join("study-synthetic-rock.toml")).unwrap();
+    assert_eq!(st.seeds, [1, 2, 3, 4, 5]);
+    let rockdem::study_file::MaterialSource::Material(m) = &st.material else { panic!("a material file") };
+    assert!(m.ends_with("materials/synthetic-rock-calibrated.toml"));
+    let conditions = |name: &str| {
+        st.tests.iter().find(|t| t.file.test.name() == name).map(|t| t.conditions.clone()).unwrap()
+    };
+    // The biaxial series at the laboratory's σ3 (triaxial.csv), the direct shear at its σn.
+    let sigma3: Vec<f64> = st.laboratory.triaxial.iter().map(|p| p.0).collect();
+    assert_eq!(conditions("biaxial"), sigma3.iter().map(|&s| Some(s)).collect::<Vec<_>>());
+    assert_eq!(sigma3, [0.0, 0.5e6, 1e6, 2e6, 4e6]);
+    assert_eq!(conditions("direct_shear"), [Some(0.51e6)]);
+    assert_eq!(conditions("ucs"), [None]);
+    assert_eq!(st.laboratory.properties.ucs, Some(12.4e6));
+    assert_eq!(rockdem::study::jobs(&st).len(), 40);
+}
