@@ -93,7 +93,7 @@ pub fn load(path: &Path) -> Result<CalibrationFile, FileError> {
     let f = read_config(path, "calibration file")?;
     let (text, file, base) = (&f.text, &f.name, f.base.as_path());
     let src = Source { text, file };
-    let doc = DeTable::parse(&text).map_err(|e| src.toml_error(&e, "invalid TOML: "))?;
+    let doc = DeTable::parse(text).map_err(|e| src.toml_error(&e, "invalid TOML: "))?;
     let root = doc.get_ref();
     unknown_keys(&src, root, "", &TOP_KEYS)?;
 

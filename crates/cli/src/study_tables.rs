@@ -338,7 +338,7 @@ pub fn tables(study: &StudyFile, ran: &[Ran]) -> StudyTables {
         ("equivalent_friction_angle", "rad", Property::EquivalentFrictionAngle),
     ];
     for (name, unit, p) in envelope_rows {
-        properties.push(row(name, unit, "biaxial", lab_env(p.clone()), &env(p)));
+        properties.push(row(name, unit, "biaxial", lab_env(p), &env(p)));
     }
     let errors: Vec<f64> = properties.iter().filter_map(|r| r.error_percent.map(f64::abs)).collect();
     let mean_absolute_error_percent =
