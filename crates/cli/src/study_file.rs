@@ -160,8 +160,10 @@ pub fn load(path: &Path) -> anyhow::Result<StudyFile> {
         }
         (None, Some(c)) => {
             let p = existing(&src, c, "calibration", base, "calibration file")?;
-            crate::calibration_file::load(&p)?;
+            let cf = crate::calibration_file::load(&p)?;
             inputs.push(("calibration.toml".into(), p.clone()));
+            // Its starting material too: an edit of it changes what the calibration gives.
+            inputs.push(("calibration-material.toml".into(), cf.material_path));
             MaterialSource::Calibration(p)
         }
     };
