@@ -229,7 +229,9 @@ fn page(
             d.normal_stress_pa * 1e-6,
             d.source,
             d.threshold,
-            pm(d.points, |v| format!("{v:+.1}")),
+            d.points
+                .map(|p| format!("{:+.1} ± {:.1} (n = {})", p.mean, p.sd, p.n))
+                .unwrap_or_else(|| "–".into()),
             d.interval_95.map(|(a, b)| format!("{a:+.1} to {b:+.1}")).unwrap_or_else(|| "–".into())
         );
     }
