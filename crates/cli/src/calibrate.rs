@@ -4,8 +4,8 @@
 
 use crate::calibration_file;
 use crate::calibration_report::{self, Accuracy, Inputs, TargetRow};
-use crate::pool::{JOURNAL, ManyRuns};
-use anyhow::{Context, bail};
+use crate::pool::ManyRuns;
+use anyhow::Context;
 use rockdem_lab::calibration::driver::calibrate;
 use rockdem_lab::calibration::journal::{EvaluationRecord, Journal};
 use rockdem_lab::calibration::virtual_lab::MaterialLab;
@@ -30,16 +30,7 @@ pub fn run(cal: &CalibrateArgs) -> anyhow::Result<()> {
     let cf = calibration_file::load(&cal.file)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
-    let path = args.out.join(JOURNAL);
-    let mut journal = match (args.resume, path.is_file()) {
-        (true, true) => Journal::open(&path)?,
-        (true, false) => bail!("{}: no journal to resume (run without --resume to start)", path.display()),
-        (false, true) => bail!(
-            "{}: a calibration journal is already there; pass --resume to continue it, or choose another --out",
-            path.display()
-        ),
-        (false, false) => Journal::create(&path),
-    };
+    let mut journal: Journal = args.journal("calibration")?;
     let (_, pool) = crate::pool::pool(args.threads)?;
     let lab = MaterialLab {
         start: cf.material.clone(),

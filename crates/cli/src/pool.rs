@@ -3,6 +3,9 @@
 //! options shared by the commands that run many tests into a journal.
 
 use anyhow::{Context, bail};
+use rockdem_lab::json_lines::JsonLines;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
 
 /// The pool of `threads` workers (default: all cores) and its size.
 pub fn pool(threads: Option<usize>) -> anyhow::Result<(usize, rayon::ThreadPool)> {
@@ -35,3 +38,23 @@ pub struct ManyRuns {
 
 /// The journal's file name in the output folder of a [`ManyRuns`] command.
 pub const JOURNAL: &str = "journal.jsonl";
+
+impl ManyRuns {
+    /// The journal in the output folder: read back with `--resume`, new without it. A
+    /// resume without a journal and a new run over one are refused; `what` names the
+    /// command's journal in the message ("calibration").
+    pub fn journal<E: Serialize + DeserializeOwned>(&self, what: &str) -> anyhow::Result<JsonLines<E>> {
+        let path = self.out.join(JOURNAL);
+        match (self.resume, path.is_file()) {
+            (true, true) => Ok(JsonLines::open(&path)?),
+            (true, false) => {
+                bail!("{}: no journal to resume (run without --resume to start)", path.display())
+            }
+            (false, true) => bail!(
+                "{}: a {what} journal is already there; pass --resume to continue it, or choose another --out",
+                path.display()
+            ),
+            (false, false) => Ok(JsonLines::create(&path)),
+        }
+    }
+}

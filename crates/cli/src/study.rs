@@ -19,6 +19,7 @@ use crate::{calibrate, calibration_report, outputs, study_tables};
 use anyhow::{Context, bail};
 use rayon::prelude::*;
 use rockdem_lab::atomic::write_atomic;
+use rockdem_lab::json_lines::JsonLines;
 use rockdem_lab::shape::Shape;
 use rockdem_lab::specimen::Specimen;
 use std::path::{Path, PathBuf};
@@ -99,64 +100,30 @@ fn fingerprint(files: &[(String, PathBuf)]) -> anyhow::Result<String> {
     Ok(format!("{:08x}", h.finalize()))
 }
 
-/// The journal on disk: its text, rewritten atomically after every line.
-struct Journal {
-    path: PathBuf,
-    text: String,
-}
-
-impl Journal {
-    fn append(&mut self, e: &Entry) -> anyhow::Result<()> {
-        self.text.push_str(&serde_json::to_string(e)?);
-        self.text.push('\n');
-        write_atomic(&self.path, self.text.as_bytes())
-            .with_context(|| format!("cannot write {}", self.path.display()))
-    }
-}
-
-/// Opens (with `--resume`) or starts the journal; returns it and the finished jobs' keys.
-fn journal(args: &ManyRuns, fingerprint: &str) -> anyhow::Result<(Journal, Vec<String>)> {
+/// Opens (with `--resume`) or starts the journal; returns it and the finished jobs' keys. A
+/// resumed journal must start with the fingerprint of the files now.
+fn journal(args: &ManyRuns, fingerprint: &str) -> anyhow::Result<(JsonLines<Entry>, Vec<String>)> {
+    let mut journal: JsonLines<Entry> = args.journal("study")?;
     let path = args.out.join(JOURNAL);
-    match (args.resume, path.is_file()) {
-        (true, false) => bail!("{}: no journal to resume (run without --resume to start)", path.display()),
-        (false, true) => bail!(
-            "{}: a study journal is already there; pass --resume to continue it, or choose another --out",
+    match journal.entries().first() {
+        None if !args.resume => journal.append(Entry::Study { fingerprint: fingerprint.into() })?,
+        Some(Entry::Study { fingerprint: f }) if f != fingerprint => bail!(
+            "{}: the study's files have changed since this journal was started (fingerprint {f}, now \
+             {fingerprint}): its results are not those of the files now; choose another --out",
             path.display()
         ),
-        (false, false) => {
-            let mut j = Journal { path, text: String::new() };
-            j.append(&Entry::Study { fingerprint: fingerprint.into() })?;
-            Ok((j, Vec::new()))
-        }
-        (true, true) => {
-            let raw =
-                std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-            let mut done = Vec::new();
-            let mut text = String::new();
-            for (k, line) in raw.split_inclusive('\n').enumerate() {
-                if !line.ends_with('\n') || line.trim().is_empty() {
-                    continue;
-                }
-                let entry: Entry = serde_json::from_str(line).with_context(|| {
-                    format!("{}: line {}: not a study journal entry", path.display(), k + 1)
-                })?;
-                match entry {
-                    Entry::Study { fingerprint: f } if f != fingerprint => bail!(
-                        "{}: the study's files have changed since this journal was started (fingerprint {f}, \
-                         now {fingerprint}): its results are not those of the files now; choose another --out",
-                        path.display()
-                    ),
-                    Entry::Study { .. } => {}
-                    Entry::Done { job } => done.push(job),
-                }
-                text.push_str(line);
-            }
-            if !text.starts_with("{\"Study\"") {
-                bail!("{}: the journal does not start with the study's fingerprint", path.display());
-            }
-            Ok((Journal { path, text }, done))
-        }
+        Some(Entry::Study { .. }) => {}
+        _ => bail!("{}: the journal does not start with the study's fingerprint", path.display()),
     }
+    let done = journal
+        .entries()
+        .iter()
+        .filter_map(|e| match e {
+            Entry::Done { job } => Some(job.clone()),
+            Entry::Study { .. } => None,
+        })
+        .collect();
+    Ok((journal, done))
 }
 
 /// Runs the command.
@@ -222,7 +189,7 @@ fn run_pending(
     study: &StudyFile,
     material_path: &Path,
     pending: &[&Job],
-    journal: Journal,
+    journal: JsonLines<Entry>,
     finished_before: usize,
     total: usize,
 ) -> anyhow::Result<()> {
@@ -263,7 +230,7 @@ fn run_pending(
         outputs::write_inputs(&dir, &[("test.toml", t.path.as_path()), ("material.toml", material_path)])?;
         let mut guard = journal.lock().map_err(|_| anyhow::anyhow!("a test thread panicked"))?;
         let (j, n) = &mut *guard;
-        j.append(&Entry::Done { job: key(job) })?;
+        j.append(Entry::Done { job: key(job) })?;
         *n += 1;
         if !args.quiet {
             eprintln!(

@@ -9,6 +9,7 @@ pub mod bonding;
 pub mod calibration;
 mod check;
 pub mod genesis;
+pub mod json_lines;
 pub mod machines;
 pub mod material;
 pub mod packing;
