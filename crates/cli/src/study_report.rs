@@ -3,6 +3,7 @@
 //! and both Hoek-Brown fits, the direct-shear curves of every seed with CI and CD, the
 //! threshold tables, the direct shear's difference from the UCS and the literature's values.
 
+use crate::figures::criterion_lines;
 use crate::plots::{self, SeedCurve};
 use crate::replot::read_history;
 use crate::report::escape;
@@ -12,7 +13,6 @@ use crate::study_tables::{Ran, Reading, Stat, StudyTables};
 use crate::test_file::Test;
 use anyhow::Context;
 use base64::Engine;
-use rockdem_analysis::envelope::HoekBrown;
 use rockdem_lab::atomic::write_atomic;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -54,19 +54,13 @@ pub fn write(dir: &Path, study: &StudyFile, ran: &[Ran], t: &StudyTables) -> any
     write_atomic(&path, html.as_bytes()).with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Points of a Hoek-Brown curve from σ3 = 0 to `top` (Pa).
-fn curve(hb: &HoekBrown, top: f64) -> Vec<(f64, f64)> {
-    (0..=50).map(|i| top * i as f64 / 50.0).map(|s3| (s3, hb.sigma1(s3))).collect()
-}
-
 fn envelope(dir: &Path, t: &StudyTables) -> anyhow::Result<()> {
     let points: Vec<(f64, f64)> = t.envelope_points.iter().map(|p| (p.1, p.2)).collect();
-    let top = points.iter().chain(&t.laboratory_points).map(|p| p.0).fold(0.0, f64::max);
+    let all: Vec<(f64, f64)> = points.iter().chain(&t.laboratory_points).copied().collect();
     let mut lines = Vec::new();
     for (who, hb) in [("laboratory", &t.hoek_brown.0), ("model, all seeds", &t.hoek_brown.1)] {
-        if let Some(hb) = hb {
-            let label = format!("Hoek-Brown, {who}: σci = {:.2} MPa, mi = {:.2}", hb.sigma_ci * 1e-6, hb.mi);
-            lines.push((label, curve(hb, top)));
+        for (label, curve) in criterion_lines(&all, None, hb.as_ref()) {
+            lines.push((format!("{who}, {label}"), curve));
         }
     }
     plots::envelope_plot(&points, &[], &t.laboratory_points, &lines, &dir.join("envelope"))
