@@ -17,7 +17,7 @@ use anyhow::Context;
 use rockdem_analysis::count_thresholds::Threshold;
 use rockdem_analysis::envelope;
 use rockdem_lab::atomic::write_atomic;
-use rockdem_lab::calibration::driver::envelope_property;
+use rockdem_lab::calibration::driver::{envelope_property, mean_sd};
 use rockdem_lab::calibration::target::Property;
 use serde::Serialize;
 use serde_json::Value;
@@ -42,11 +42,8 @@ impl Stat {
         if v.is_empty() {
             return None;
         }
-        let n = v.len() as f64;
-        let mean = v.iter().sum::<f64>() / n;
-        let var =
-            if v.len() > 1 { v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-        Some(Stat { mean, sd: var.sqrt(), n: v.len() })
+        let (mean, sd) = mean_sd(&v);
+        Some(Stat { mean, sd, n: v.len() })
     }
 
     /// The two-sided 95 % Student-t interval of the mean (`None` below two values).
