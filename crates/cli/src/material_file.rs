@@ -146,6 +146,7 @@ struct RawPacking {
     max_steps: Int,
     calm_overlap: Q,
     wall_modulus: Q,
+    friction: Q,
 }
 
 #[derive(Deserialize)]
@@ -441,6 +442,7 @@ impl Converter<'_> {
             max_steps: None,
             calm_overlap: None,
             wall_modulus: None,
+            friction: None,
         };
         let p = p.unwrap_or(&empty);
         let d = Kind::Dimensionless;
@@ -488,6 +490,7 @@ impl Converter<'_> {
                 "wall_emod",
                 Fallback::Value(linear_emod),
             )?,
+            friction: self.q(&p.friction, "packing.friction", d, "packing_friction", Fallback::Value(0.0))?,
         })
     }
 

@@ -198,7 +198,8 @@ fn grain_area(w: &World) -> f64 {
 
 /// Step 1: grains drawn from the size distribution until their area (overlaps ignored) is
 /// (1 − n_c) of the vessel's, at random positions fully inside it; frictionless vessel
-/// walls (0–3: bottom, right, top, left) and frictionless linear grain contacts.
+/// walls (0–3: bottom, right, top, left) and linear grain contacts with the packing friction
+/// (none by default, as fistPkg's grain scaling).
 fn cloud(m: &Material, rect: Rect, rng: &mut Xoshiro256PlusPlus) -> Result<World, EngineError> {
     let g = &m.grains;
     let size = rect.max - rect.min;
@@ -242,10 +243,10 @@ fn cloud(m: &Material, rect: Rect, rng: &mut Xoshiro256PlusPlus) -> Result<World
         value: m.packing.cloud_porosity,
         expected: "a cloud porosity the grains can be placed at (no free place found)",
     })?;
-    let frictionless = LinearProps { friction: 0.0, ..m.linear };
+    let packing = LinearProps { friction: m.packing.friction, ..m.linear };
     let params =
         StepParams { thickness: m.thickness, local_damping: m.local_damping, ..StepParams::default() };
-    let mut world = World::new(params, frictionless);
+    let mut world = World::new(params, packing);
     let density = match g.density_kind {
         DensityKind::Grain => g.density,
         DensityKind::Bulk => g.density / (1.0 - m.packing.cloud_porosity),

@@ -70,6 +70,12 @@ pub struct Packing {
     pub calm_overlap: f64,
     /// Effective modulus of the frictionless vessel walls (Pa).
     pub wall_emod: f64,
+    /// Friction coefficient of grain contacts while the grains are scaled (fistPkg: 0). The
+    /// lever on the packed porosity: frictionless grains settle into the densest random
+    /// packing whatever the cloud porosity and the pressure (2D: n ≈ 0.16), frictional ones
+    /// jam looser (measured on the synthetic rock: n = 0.163, 0.177, 0.197 at 0, 0.1, 0.3),
+    /// as in the porosity control of frictional compaction (Schöpfer et al. 2009).
+    pub friction: f64,
 }
 
 /// The bonded law installed on close grain pairs.
@@ -135,6 +141,12 @@ impl Material {
             p.calm_overlap,
             p.calm_overlap > 0.0 && p.calm_overlap < 1.0,
             "an overlap ratio in (0, 1)",
+        )?;
+        check(
+            "packing_friction",
+            p.friction,
+            p.friction >= 0.0 && p.friction.is_finite(),
+            "a friction coefficient >= 0",
         )?;
         check("wall_emod", p.wall_emod, p.wall_emod > 0.0 && p.wall_emod.is_finite(), "a modulus > 0")?;
         for (name, l) in [("linear", &self.linear), ("wall", &self.wall)] {

@@ -28,7 +28,7 @@ pub const MAGIC: [u8; 16] = *b"ROCKDEM-SPECIMEN";
 /// encoding changes (postcard is not self-describing: any added, removed or reordered field
 /// in a saved type changes the encoding), so that old files are refused with a clear message
 /// instead of being misread.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Magic, version and payload length.
 const HEADER_LEN: usize = 16 + 4 + 8;

@@ -48,6 +48,26 @@ fn packing_reaches_the_cloud_porosity_and_the_material_pressure() {
     assert!(measure::unbalanced_ratio(&v.world) <= m.packing.ratio_limit);
 }
 
+/// Friction while the grains are scaled jams them looser: the lever on the packed porosity
+/// that the cloud porosity and the pressure are not (docs/material-file.md). Frictionless,
+/// the default, is fistPkg's grain scaling.
+#[test]
+fn packing_friction_raises_the_packed_porosity_at_the_same_pressure() {
+    let shape = Shape::Rectangle { width: 0.03, height: 0.03 };
+    let porosity = |friction: f64| {
+        let mut m = synthetic_rock();
+        m.packing.friction = friction;
+        let v = genesis::pack(&m, shape, 2).unwrap();
+        let p_m = m.packing.pressure;
+        assert!(((v.pressure - p_m) / p_m).abs() <= m.packing.pressure_tolerance, "{}", v.pressure);
+        measure::porosity(&v.world, Region::Rect { min: v.rect.min, max: v.rect.max })
+    };
+    assert_eq!(synthetic_rock().packing.friction, 0.0);
+    let (n0, n1, n3) = (porosity(0.0), porosity(0.1), porosity(0.3));
+    assert!(n0 < n1 && n1 < n3, "porosity {n0} {n1} {n3} at friction 0, 0.1, 0.3");
+    assert!(n3 - n0 > 0.015, "friction 0.3 loosens the packing by {}", n3 - n0);
+}
+
 /// A packing on which grain scaling once stalled at 0.97 MPa for 1 MPa over 85 iterations
 /// (a calibration point: linear E* 6.995 GPa, kn/ks 1.771, seed 3): the frictionless grains
 /// crept apart each iteration by as much as the stiffness estimate grew them.

@@ -83,6 +83,7 @@ fn build() -> Specimen {
             ratio_limit: 8.0e-3,
             max_steps: 2_000_000,
             calm_overlap: 0.25,
+            friction: 0.0,
             wall_emod: 1.0e9,
         },
         bonding: Bonding::FlatJoint(joints()),

@@ -36,6 +36,7 @@ pub fn synthetic_rock() -> Material {
             ratio_limit: 8e-3,
             max_steps: 2_000_000,
             calm_overlap: 0.25,
+            friction: 0.0,
             wall_emod: 6.45e9,
         },
         bonding: Bonding::FlatJoint(FlatJointSpec {
