@@ -1,14 +1,19 @@
 //! `rockdem calibrate CALIBRATION.toml --out DIR [--resume]`: finds the micro-parameters that
 //! make the virtual tests match laboratory targets (docs/calibration.md), journalling every
-//! test in `DIR/journal.jsonl` so that a killed calibration continues with `--resume`.
+//! test in `DIR/journal.jsonl` so that a killed calibration continues with `--resume`. The
+//! tests of each evaluation are farmed over the threads or the MPI ranks ([`crate::farm`]).
 
 use crate::calibration_file;
 use crate::calibration_report::{self, Accuracy, Inputs, TargetRow};
+use crate::farm::task::{CalibrationTask, Reply, Task};
+use crate::farm::{Backend, drive, longest_first};
 use crate::pool::ManyRuns;
 use anyhow::Context;
-use rockdem_lab::calibration::driver::calibrate;
+use rockdem_lab::calibration::driver::{Lab, LabFailure, calibrate};
 use rockdem_lab::calibration::journal::{EvaluationRecord, Journal};
-use rockdem_lab::calibration::virtual_lab::MaterialLab;
+use rockdem_lab::calibration::target::TestId;
+use rockdem_lab::calibration::virtual_lab::{MaterialLab, TestResult};
+use std::cell::RefCell;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -31,7 +36,7 @@ pub fn run(cal: &CalibrateArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
     let mut journal: Journal = args.journal("calibration")?;
-    let (_, pool) = crate::pool::pool(args.threads)?;
+    let backend = RefCell::new(Backend::new(args.threads, &args.out)?);
     let lab = MaterialLab {
         start: cf.material.clone(),
         ties: cf.ties,
@@ -44,8 +49,8 @@ pub fn run(cal: &CalibrateArgs) -> anyhow::Result<()> {
             eprintln!("{}", evaluation_line(r));
         }
     };
-    let calibrated = pool
-        .install(|| calibrate(&cf.problem, &lab, &mut journal, &mut observe))
+    let farmed = FarmedLab { lab, backend };
+    let calibrated = calibrate(&cf.problem, &farmed, &mut journal, &mut observe)
         .with_context(|| format!("the calibration of {} failed", cal.file.display()))?;
     let material_text = calibration_report::material_file(
         &cf.material_text,
@@ -113,4 +118,56 @@ fn target_line(r: &TargetRow) -> String {
         r.error_percent,
         unit = d.unit
     )
+}
+
+/// The calibration's virtual lab with its tests farmed over the back end.
+struct FarmedLab {
+    lab: MaterialLab,
+    backend: RefCell<Backend>,
+}
+
+impl Lab for FarmedLab {
+    fn run(&self, x: &[f64], jobs: &[(TestId, u64)]) -> Result<Vec<TestResult>, LabFailure> {
+        let material = self.lab.material(x);
+        material.validate().map_err(|e| LabFailure::Untestable(e.to_string()))?;
+        let tasks: Vec<Task> = jobs
+            .iter()
+            .map(|&(test, seed)| {
+                Task::Calibration(Box::new(CalibrationTask {
+                    material: material.clone(),
+                    lab: self.lab.lab.clone(),
+                    test,
+                    seed,
+                }))
+            })
+            .collect();
+        let costs: Vec<f64> = jobs.iter().map(|(t, _)| cost(*t)).collect();
+        let mut results: Vec<Option<TestResult>> = vec![None; jobs.len()];
+        let mut failed = None;
+        let mut backend = self.backend.borrow_mut();
+        drive(&mut *backend, &tasks, &longest_first(&costs), &mut |f| {
+            match f.reply {
+                Ok(Reply::Calibration(r)) => results[f.task] = Some(r),
+                Ok(Reply::Test(_)) => anyhow::bail!("a calibration task gave a test folder"),
+                Err(why) => drop(failed.get_or_insert(why)),
+            }
+            Ok(())
+        })
+        .map_err(|e| LabFailure::Stopped(format!("{e:#}")))?;
+        if let Some(why) = failed {
+            return Err(LabFailure::Untestable(why));
+        }
+        Ok(results.into_iter().map(|r| r.expect("every task is committed")).collect())
+    }
+}
+
+/// A rough relative cost of a calibration test, to start the long ones first: confined
+/// compression the longer the higher σ3, the disc and the bar short (the example study's
+/// timings, BENCHMARKS.md).
+fn cost(test: TestId) -> f64 {
+    match test {
+        TestId::Compression { sigma3 } => 2.0 + 0.75 * sigma3 * 1e-6,
+        TestId::Brazilian => 0.1,
+        TestId::DirectTension => 0.5,
+    }
 }

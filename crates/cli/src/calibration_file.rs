@@ -159,7 +159,13 @@ fn in_file_order<'t, 'i>(
 }
 
 /// A whole number >= `min` at `path`; `expected` says what it is, in errors.
-fn whole(src: &Source<'_>, v: &Value<'_>, path: &str, min: u64, expected: &str) -> Result<u64, FileError> {
+pub(crate) fn whole(
+    src: &Source<'_>,
+    v: &Value<'_>,
+    path: &str,
+    min: u64,
+    expected: &str,
+) -> Result<u64, FileError> {
     let bad = || src.at(v.span(), path, format!("expected {expected}"));
     match v.get_ref() {
         DeValue::Integer(i) => match u64::from_str_radix(i.as_str(), i.radix()) {

@@ -8,6 +8,7 @@ pub mod calibration_report;
 pub mod csv_rows;
 pub mod envelope;
 pub mod events_csv;
+pub mod farm;
 pub mod figures;
 pub mod genesis;
 pub mod material_file;

@@ -39,8 +39,37 @@ enum Command {
     Plot(replot::PlotArgs),
 }
 
+impl Command {
+    /// The `--threads` of a command that farms tests, which the serving MPI ranks take too.
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    fn farm_threads(&self) -> Option<usize> {
+        match self {
+            Command::Calibrate(a) => a.runs.threads,
+            Command::Study(a) => a.runs.threads,
+            _ => None,
+        }
+    }
+}
+
 fn main() -> anyhow::Result<()> {
-    match Cli::parse().command {
+    let command = Cli::parse().command;
+    #[cfg(feature = "mpi")]
+    if rockdem::farm::mpi::launched() {
+        // Every rank parses the same command line; rank 0 runs it and the others serve its
+        // tasks until it is done (docs/farm.md).
+        let _universe = rockdem::farm::mpi::initialize()?;
+        if rockdem::farm::mpi::rank() > 0 {
+            return rockdem::farm::mpi::serve(command.farm_threads());
+        }
+        let result = dispatch(command);
+        rockdem::farm::mpi::stop_serving();
+        return result;
+    }
+    dispatch(command)
+}
+
+fn dispatch(command: Command) -> anyhow::Result<()> {
+    match command {
         Command::Bench(args) => bench::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Genesis(args) => genesis::run(&args),

@@ -89,11 +89,20 @@ pub fn write(dir: &Path, outcome: &Outcome) -> anyhow::Result<serde_json::Value>
 /// Copies the run's input files into `dir/inputs/` under the given names (`test.toml`,
 /// `material.toml`), so the folder says what produced it and the report can show it.
 pub fn write_inputs(dir: &Path, files: &[(&str, &Path)]) -> anyhow::Result<()> {
-    let folder = dir.join("inputs");
-    std::fs::create_dir_all(&folder).with_context(|| format!("cannot create {}", folder.display()))?;
+    let mut read = Vec::new();
     for (name, source) in files {
         let bytes = std::fs::read(source).with_context(|| format!("cannot read {}", source.display()))?;
-        write_file(&folder.join(name), &bytes)?;
+        read.push((name.to_string(), bytes));
+    }
+    write_input_bytes(dir, &read)
+}
+
+/// Writes input files already read, (name, bytes), into `dir/inputs/`.
+pub fn write_input_bytes(dir: &Path, files: &[(String, Vec<u8>)]) -> anyhow::Result<()> {
+    let folder = dir.join("inputs");
+    std::fs::create_dir_all(&folder).with_context(|| format!("cannot create {}", folder.display()))?;
+    for (name, bytes) in files {
+        write_file(&folder.join(name), bytes)?;
     }
     Ok(())
 }

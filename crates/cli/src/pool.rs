@@ -6,6 +6,7 @@ use anyhow::{Context, bail};
 use rockdem_lab::json_lines::JsonLines;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
+use std::path::PathBuf;
 
 /// The pool of `threads` workers (default: all cores) and its size.
 pub fn pool(threads: Option<usize>) -> anyhow::Result<(usize, rayon::ThreadPool)> {
@@ -57,4 +58,44 @@ impl ManyRuns {
             (false, false) => Ok(JsonLines::create(&path)),
         }
     }
+}
+
+/// A journal entry type whose first line is a fingerprint of the command's input files, so
+/// that a run whose files changed is not resumed into the old files' results.
+pub trait Stamped: Serialize + DeserializeOwned {
+    /// The first line, holding `fingerprint`.
+    fn stamp(fingerprint: String) -> Self;
+    /// The fingerprint, if this is the first line.
+    fn fingerprint(&self) -> Option<&str>;
+}
+
+impl ManyRuns {
+    /// [`ManyRuns::journal`], started with `fingerprint` or, resumed, checked against it.
+    pub fn stamped_journal<E: Stamped>(&self, what: &str, fingerprint: &str) -> anyhow::Result<JsonLines<E>> {
+        let mut journal: JsonLines<E> = self.journal(what)?;
+        let path = self.out.join(JOURNAL);
+        match journal.entries().first().map(E::fingerprint) {
+            None if !self.resume => journal.append(E::stamp(fingerprint.into()))?,
+            Some(Some(f)) if f != fingerprint => bail!(
+                "{}: the {what}'s files have changed since this journal was started (fingerprint {f}, now \
+                 {fingerprint}): its results are not those of the files now; choose another --out",
+                path.display()
+            ),
+            Some(Some(_)) => {}
+            _ => bail!("{}: the journal does not start with the {what}'s fingerprint", path.display()),
+        }
+        Ok(journal)
+    }
+}
+
+/// A CRC-32 over the names and bytes of every input file, in hex.
+pub fn fingerprint(files: &[(String, PathBuf)]) -> anyhow::Result<String> {
+    let mut h = crc32fast::Hasher::new();
+    for (name, path) in files {
+        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        h.update(name.as_bytes());
+        h.update(&(bytes.len() as u64).to_le_bytes());
+        h.update(&bytes);
+    }
+    Ok(format!("{:08x}", h.finalize()))
 }

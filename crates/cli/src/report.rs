@@ -429,3 +429,33 @@ pub(crate) fn images(html: &mut String, dir: &Path) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// The head of a many-test command's report page, up to its title.
+pub(crate) fn page_head(title: &str) -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title><style>\
+         body{{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em}}\
+         table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:left}}\
+         th{{background:#eee}}img{{max-width:100%}}</style></head><body>\n<h1>{t}</h1>\n",
+        t = escape(title)
+    )
+}
+
+/// Appends a "Figures" section with the PNGs `dir/<stem>.png` inlined, each with its caption.
+pub(crate) fn embed_figures(h: &mut String, dir: &Path, figures: &[(String, String)]) -> anyhow::Result<()> {
+    if !figures.is_empty() {
+        h.push_str("<h2>Figures</h2>\n");
+    }
+    for (stem, caption) in figures {
+        let p = dir.join(format!("{stem}.png"));
+        let bytes = std::fs::read(&p).with_context(|| format!("reading {}", p.display()))?;
+        let data = base64::engine::general_purpose::STANDARD.encode(&bytes);
+        let _ = writeln!(
+            h,
+            "<figure><img alt=\"{}\" src=\"data:image/png;base64,{data}\"><figcaption>{}</figcaption></figure>",
+            escape(stem),
+            escape(caption)
+        );
+    }
+    Ok(())
+}

@@ -59,19 +59,24 @@ pub const RATE_CHANGE_LIMIT: f64 = 0.02;
 /// to count as converged in the rate (issue 16).
 pub const THRESHOLD_MOVE_LIMIT: f64 = 2.0;
 
-/// One machine run with its settings.
-#[derive(Clone, Debug)]
-pub(crate) enum Machine {
+/// One machine run with its settings: data, so that a farmed test can be sent to another
+/// process ([`crate::farm`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Machine {
+    /// UCS or biaxial compression.
     Compression(CompressionSettings),
+    /// Brazilian disc.
     Brazilian(BrazilianSettings),
+    /// Direct tension.
     DirectTension(DirectTensionSettings),
+    /// Direct shear (CNL or CNS).
     DirectShear(DirectShearSettings),
 }
 
 impl Machine {
     /// The machine of `loading` at one condition of a study: σ3 of a biaxial test, σn (the
     /// initial one under CNS) of a direct shear; `None` keeps the file's.
-    pub(crate) fn at(loading: &Loading, condition: Option<f64>) -> Machine {
+    pub fn at(loading: &Loading, condition: Option<f64>) -> Machine {
         match (loading, condition) {
             (Loading::Ucs(s), _) => Machine::Compression(*s),
             (Loading::Biaxial { settings, sigma3, .. }, c) => {
@@ -87,7 +92,7 @@ impl Machine {
     }
 
     /// Runs the test on `specimen`.
-    pub(crate) fn run(
+    pub fn run(
         &self,
         specimen: Specimen,
         progress: &mut dyn FnMut(Progress),

@@ -11,20 +11,17 @@
 //! deterministic and independent of the others, so the outputs do not depend on the thread
 //! count or on how often the study was resumed.
 
-use crate::pool::{JOURNAL, ManyRuns};
+use crate::farm::task::{Reply, Task, TestTask};
+use crate::farm::{Backend, drive, longest_first};
+use crate::pool::{JOURNAL, ManyRuns, Stamped, fingerprint};
 use crate::run::Machine;
 use crate::study_file::{self, MaterialSource, StudyFile};
 use crate::test_file::{SpecimenSource, Test, sigma3_dir};
 use crate::{calibrate, calibration_report, outputs, study_tables};
 use anyhow::{Context, bail};
-use rayon::prelude::*;
-use rockdem_lab::atomic::write_atomic;
 use rockdem_lab::json_lines::JsonLines;
 use rockdem_lab::shape::Shape;
-use rockdem_lab::specimen::Specimen;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Options of `rockdem study`.
 #[derive(clap::Args, Debug)]
@@ -42,8 +39,17 @@ pub struct StudyArgs {
 enum Entry {
     /// The first line: the fingerprint of the input files.
     Study { fingerprint: String },
-    /// A test whose folder is complete.
-    Done { job: String },
+    /// A test whose folder is complete, and where it ran (for `timings.csv`).
+    Done {
+        /// The job's key.
+        job: String,
+        /// The host.
+        #[serde(default)]
+        host: String,
+        /// The MPI rank (0 locally).
+        #[serde(default)]
+        rank: usize,
+    },
 }
 
 /// One test of the study: a test of the study file at one seed and condition.
@@ -88,38 +94,27 @@ fn key(job: &Job) -> String {
     job.dir.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/")
 }
 
-/// A CRC-32 over the names and bytes of every input file, in hex.
-fn fingerprint(files: &[(String, PathBuf)]) -> anyhow::Result<String> {
-    let mut h = crc32fast::Hasher::new();
-    for (name, path) in files {
-        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-        h.update(name.as_bytes());
-        h.update(&(bytes.len() as u64).to_le_bytes());
-        h.update(&bytes);
+impl Stamped for Entry {
+    fn stamp(fingerprint: String) -> Entry {
+        Entry::Study { fingerprint }
     }
-    Ok(format!("{:08x}", h.finalize()))
+
+    fn fingerprint(&self) -> Option<&str> {
+        match self {
+            Entry::Study { fingerprint } => Some(fingerprint),
+            Entry::Done { .. } => None,
+        }
+    }
 }
 
-/// Opens (with `--resume`) or starts the journal; returns it and the finished jobs' keys. A
-/// resumed journal must start with the fingerprint of the files now.
+/// Opens (with `--resume`) or starts the journal; returns it and the finished jobs' keys.
 fn journal(args: &ManyRuns, fingerprint: &str) -> anyhow::Result<(JsonLines<Entry>, Vec<String>)> {
-    let mut journal: JsonLines<Entry> = args.journal("study")?;
-    let path = args.out.join(JOURNAL);
-    match journal.entries().first() {
-        None if !args.resume => journal.append(Entry::Study { fingerprint: fingerprint.into() })?,
-        Some(Entry::Study { fingerprint: f }) if f != fingerprint => bail!(
-            "{}: the study's files have changed since this journal was started (fingerprint {f}, now \
-             {fingerprint}): its results are not those of the files now; choose another --out",
-            path.display()
-        ),
-        Some(Entry::Study { .. }) => {}
-        _ => bail!("{}: the journal does not start with the study's fingerprint", path.display()),
-    }
+    let journal: JsonLines<Entry> = args.stamped_journal("study", fingerprint)?;
     let done = journal
         .entries()
         .iter()
         .filter_map(|e| match e {
-            Entry::Done { job } => Some(job.clone()),
+            Entry::Done { job, .. } => Some(job.clone()),
             Entry::Study { .. } => None,
         })
         .collect();
@@ -130,11 +125,10 @@ fn journal(args: &ManyRuns, fingerprint: &str) -> anyhow::Result<(JsonLines<Entr
 pub fn run(study_args: &StudyArgs) -> anyhow::Result<()> {
     let args = &study_args.runs;
     let study = study_file::load(&study_args.file)?;
-    let (threads, pool) = crate::pool::pool(args.threads)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
     let fp = fingerprint(&study.inputs)?;
-    let (journal, done) = journal(args, &fp)?;
+    let (mut journal, done) = journal(args, &fp)?;
     let material = match &study.material {
         MaterialSource::Material(p) => p.clone(),
         MaterialSource::Calibration(c) => {
@@ -142,27 +136,40 @@ pub fn run(study_args: &StudyArgs) -> anyhow::Result<()> {
             let resume = out.join(JOURNAL).is_file();
             calibrate::run(&calibrate::CalibrateArgs {
                 file: c.clone(),
-                runs: ManyRuns { out: out.clone(), resume, threads: Some(threads), quiet: args.quiet },
+                runs: ManyRuns { out: out.clone(), resume, threads: args.threads, quiet: args.quiet },
             })?;
             out.join(calibration_report::MATERIAL_FILE)
         }
     };
     let all = jobs(&study);
     let pending: Vec<&Job> = all.iter().filter(|j| !done.contains(&key(j))).collect();
+    let mut backend = Backend::new(args.threads, &args.out)?;
     if !args.quiet {
         eprintln!(
-            "rockdem study: {} tests over {} seeds ({} finished before), {threads} threads → {}",
+            "rockdem study: {} tests over {} seeds ({} finished before), {} → {}",
             all.len(),
             study.seeds.len(),
             all.len() - pending.len(),
+            backend.describe(),
             args.out.display()
         );
     }
-    pool.install(|| {
-        run_pending(args, &study, &material, &pending, journal, all.len() - pending.len(), all.len())
-    })?;
+    run_pending(&mut backend, args, &study, &material, &pending, &mut journal, all.len())?;
     outputs::write_inputs(&args.out, &named(&study.inputs))?;
-    study_tables::write(&args.out, &study, &all)?;
+    let places: Vec<(String, usize)> = all
+        .iter()
+        .map(|j| {
+            journal
+                .entries()
+                .iter()
+                .find_map(|e| match e {
+                    Entry::Done { job, host, rank } if *job == key(j) => Some((host.clone(), *rank)),
+                    _ => None,
+                })
+                .unwrap_or_default()
+        })
+        .collect();
+    study_tables::write(&args.out, &study, &all, &places)?;
     if !args.quiet {
         println!("outputs: {}", args.out.display());
     }
@@ -182,77 +189,60 @@ fn shape_of(study: &StudyFile, test: Test) -> Shape {
     }
 }
 
-/// Makes the specimens the pending jobs need (one per shape and seed), then runs the jobs, in
-/// parallel, journalling each once its folder is written.
+/// Farms the pending jobs over the back end, longest first, journalling each once its
+/// folder is written.
 fn run_pending(
+    backend: &mut Backend,
     args: &ManyRuns,
     study: &StudyFile,
     material_path: &Path,
     pending: &[&Job],
-    journal: JsonLines<Entry>,
-    finished_before: usize,
+    journal: &mut JsonLines<Entry>,
     total: usize,
 ) -> anyhow::Result<()> {
     let material = crate::material_file::load(material_path)?;
-    let mut needed: Vec<(Shape, u64)> = Vec::new();
-    for j in pending {
-        let k = (shape_of(study, j.test), j.seed);
-        if !needed.contains(&k) {
-            needed.push(k);
-        }
-    }
-    let specimens: Vec<Specimen> = needed
-        .par_iter()
-        .map(|&(shape, seed)| {
-            rockdem_lab::genesis::genesis(&material, shape, seed)
-                .with_context(|| format!("genesis of {} for seed {seed} failed", material_path.display()))
-        })
-        .collect::<anyhow::Result<_>>()?;
-    let journal = Mutex::new((journal, finished_before));
-    // The longest tests first, taken in turn by one worker per thread, so that the last
-    // ones to finish are short.
-    let mut order: Vec<&Job> = pending.to_vec();
-    order.sort_by(|a, b| cost(b).total_cmp(&cost(a)));
-    let next = AtomicUsize::new(0);
-    let run_one = |job: &Job| -> anyhow::Result<()> {
-        let k = needed.iter().position(|&n| n == (shape_of(study, job.test), job.seed)).expect("made above");
+    let material_bytes =
+        std::fs::read(material_path).with_context(|| format!("cannot read {}", material_path.display()))?;
+    let mut tasks = Vec::new();
+    for job in pending {
         let t = study.tests.iter().find(|t| t.file.test == job.test).expect("a job's test is in the study");
-        let machine = Machine::at(&t.file.loading, job.condition);
-        let dir = args.out.join(&job.dir);
-        let outcome = machine.run(specimens[k].clone(), &mut |_| {}).with_context(|| {
-            format!("the {} test of seed {} ({}) failed", job.test.name(), job.seed, job.dir.display())
-        })?;
-        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let report = dir.join("genesis-report.json");
-        write_atomic(&report, &serde_json::to_vec_pretty(&specimens[k].report)?)
-            .with_context(|| format!("cannot write {}", report.display()))?;
-        outputs::write(&dir, &outcome)?;
-        outputs::write_inputs(&dir, &[("test.toml", t.path.as_path()), ("material.toml", material_path)])?;
-        let mut guard = journal.lock().map_err(|_| anyhow::anyhow!("a test thread panicked"))?;
-        let (j, n) = &mut *guard;
-        j.append(Entry::Done { job: key(job) })?;
-        *n += 1;
+        let test_bytes =
+            std::fs::read(&t.path).with_context(|| format!("cannot read {}", t.path.display()))?;
+        tasks.push(Task::Test(Box::new(TestTask {
+            material: material.clone(),
+            shape: shape_of(study, job.test),
+            seed: job.seed,
+            machine: Machine::at(&t.file.loading, job.condition),
+            dir: job.dir.clone(),
+            inputs: vec![("test.toml".into(), test_bytes), ("material.toml".into(), material_bytes.clone())],
+        })));
+    }
+    let costs: Vec<f64> = pending.iter().map(|j| cost(j)).collect();
+    let mut n = total - pending.len();
+    drive(backend, &tasks, &longest_first(&costs), &mut |f| {
+        let job = pending[f.task];
+        let reply = match f.reply {
+            Ok(Reply::Test(r)) => r,
+            Ok(Reply::Calibration(_)) => bail!("a study test gave a calibration result"),
+            Err(why) => bail!(
+                "the {} test of seed {} ({}) failed: {why}",
+                job.test.name(),
+                job.seed,
+                job.dir.display()
+            ),
+        };
+        journal.append(Entry::Done { job: key(job), host: f.host, rank: f.rank })?;
+        n += 1;
         if !args.quiet {
             eprintln!(
                 "[{n}/{total}] {}: peak {:.4} MPa, {} cracks, {:.0} s",
                 job.dir.display(),
-                outcome.summary.peak_strength_pa * 1e-6,
-                outcome.summary.cracks.total,
-                outcome.summary.wall_clock_s
+                reply.peak_pa * 1e-6,
+                reply.cracks,
+                f.wall_clock_s
             );
         }
         Ok(())
-    };
-    (0..rayon::current_num_threads()).into_par_iter().with_max_len(1).try_for_each(|_| {
-        loop {
-            let i = next.fetch_add(1, Ordering::Relaxed);
-            let Some(job) = order.get(i) else { return Ok(()) };
-            if let Err(e) = run_one(job) {
-                // The other workers finish the test they are on and take no other.
-                next.store(order.len(), Ordering::Relaxed);
-                return Err(e);
-            }
-        }
     })
 }
 

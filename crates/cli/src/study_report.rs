@@ -6,13 +6,12 @@
 use crate::figures::criterion_lines;
 use crate::plots::{self, SeedCurve};
 use crate::replot::read_history;
-use crate::report::escape;
+use crate::report::{embed_figures, escape, page_head};
 use crate::study::sigman_dir;
 use crate::study_file::StudyFile;
 use crate::study_tables::{Ran, Reading, Stat, StudyTables};
 use crate::test_file::Test;
 use anyhow::Context;
-use base64::Engine;
 use rockdem_lab::atomic::write_atomic;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -125,17 +124,7 @@ fn page(
     t: &StudyTables,
     figures: &[(String, String)],
 ) -> anyhow::Result<String> {
-    let mut h = String::new();
-    let title = format!("rockdem study: {}", study.path.display());
-    let _ = write!(
-        h,
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>\
-         body{{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em}}\
-         table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:left}}\
-         th{{background:#eee}}img{{max-width:100%}}</style></head><body>\n<h1>{}</h1>\n",
-        escape(&title),
-        escape(&title)
-    );
+    let mut h = page_head(&format!("rockdem study: {}", study.path.display()));
     let seeds: Vec<String> = t.seeds.iter().map(u64::to_string).collect();
     let _ = writeln!(h, "<p>{} tests over the seeds {}.</p>", ran.len(), seeds.join(", "));
 
@@ -263,20 +252,7 @@ fn page(
         );
     }
     h.push_str("</table>\n");
-    if !figures.is_empty() {
-        h.push_str("<h2>Figures</h2>\n");
-    }
-    for (stem, caption) in figures {
-        let p = dir.join(format!("{stem}.png"));
-        let bytes = std::fs::read(&p).with_context(|| format!("reading {}", p.display()))?;
-        let data = base64::engine::general_purpose::STANDARD.encode(&bytes);
-        let _ = writeln!(
-            h,
-            "<figure><img alt=\"{}\" src=\"data:image/png;base64,{data}\"><figcaption>{}</figcaption></figure>",
-            escape(stem),
-            escape(caption)
-        );
-    }
+    embed_figures(&mut h, dir, figures)?;
     h.push_str("<h2>Tests</h2>\n<p>Each folder is a <code>rockdem run</code> output folder with its own report.html.</p>\n<ul>\n");
     for r in ran {
         let d = r.job.dir.display().to_string();

@@ -248,7 +248,9 @@ pub struct Ran<'a> {
 }
 
 /// Reads every job's summary and writes the study's tables, figures and report into `dir`.
-pub fn write(dir: &Path, study: &StudyFile, jobs: &[Job]) -> anyhow::Result<()> {
+/// `places` gives where each job ran (host, MPI rank), in job order, for `timings.csv`; it
+/// may be shorter (unknown places are left empty).
+pub fn write(dir: &Path, study: &StudyFile, jobs: &[Job], places: &[(String, usize)]) -> anyhow::Result<()> {
     let ran: Vec<Ran> = jobs
         .iter()
         .map(|job| Ok(Ran { job, summary: read_summary(&dir.join(&job.dir))? }))
@@ -268,7 +270,7 @@ pub fn write(dir: &Path, study: &StudyFile, jobs: &[Job]) -> anyhow::Result<()> 
     file("envelope.csv", envelope_csv(&tables)?.as_bytes())?;
     file("thresholds.csv", thresholds_csv(&tables)?.as_bytes())?;
     file("differences.csv", differences_csv(&tables)?.as_bytes())?;
-    file("timings.csv", timings_csv(&ran)?.as_bytes())?;
+    file("timings.csv", timings_csv(&ran, places)?.as_bytes())?;
     crate::study_report::write(dir, study, &ran, &tables)
 }
 
@@ -413,7 +415,7 @@ fn peak_rows(
 }
 
 /// A threshold of a summary: `thresholds.chosen.<k>` (cracks) or `acoustic.count.<k>` (AE).
-fn reading(summary: &Value, source: &str, k: &str) -> Option<Reading> {
+pub(crate) fn reading(summary: &Value, source: &str, k: &str) -> Option<Reading> {
     let (v, method) = match source {
         "cracks" => {
             let v = &summary["thresholds"]["chosen"][k];
@@ -503,12 +505,15 @@ fn lab_thresholds(r: &LabRecord) -> LabThresholds {
 }
 
 /// A number for a CSV cell: shortest round-trip form, empty when absent.
-fn cell(v: Option<f64>) -> String {
+pub(crate) fn cell(v: Option<f64>) -> String {
     v.map(|v| format!("{v}")).unwrap_or_default()
 }
 
 /// CSV text of a header and rows.
-fn csv_text(header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> anyhow::Result<String> {
+pub(crate) fn csv_text(
+    header: &[&str],
+    rows: impl IntoIterator<Item = Vec<String>>,
+) -> anyhow::Result<String> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(header)?;
     for r in rows {
@@ -518,7 +523,7 @@ fn csv_text(header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> any
 }
 
 /// Mean, sd and count as three cells.
-fn stat_cells(s: Option<Stat>) -> [String; 3] {
+pub(crate) fn stat_cells(s: Option<Stat>) -> [String; 3] {
     [cell(s.map(|m| m.mean)), cell(s.map(|m| m.sd)), s.map_or(0, |m| m.n).to_string()]
 }
 
@@ -599,16 +604,21 @@ fn differences_csv(t: &StudyTables) -> anyhow::Result<String> {
     )
 }
 
-/// Each test's wall-clock time: the one output that differs between identical studies.
-fn timings_csv(ran: &[Ran]) -> anyhow::Result<String> {
-    let rows = ran.iter().map(|r| {
+/// Each test's wall-clock time and where it ran: the one output that differs between
+/// identical studies.
+fn timings_csv(ran: &[Ran], places: &[(String, usize)]) -> anyhow::Result<String> {
+    let rows = ran.iter().enumerate().map(|(i, r)| {
         let name = r.job.test.name().to_string();
+        let (host, rank) =
+            places.get(i).map_or((String::new(), String::new()), |(h, r)| (h.clone(), r.to_string()));
         vec![
             name,
             r.job.seed.to_string(),
             r.job.dir.display().to_string(),
+            rank,
+            host,
             cell(r.summary["wall_clock_s"].as_f64()),
         ]
     });
-    csv_text(&["test", "seed", "folder", "wall_clock_s"], rows)
+    csv_text(&["test", "seed", "folder", "rank", "host", "wall_clock_s"], rows)
 }

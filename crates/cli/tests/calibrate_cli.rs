@@ -4,12 +4,14 @@
 
 #[path = "support/paths.rs"]
 mod paths;
+#[path = "support/tiny_calibration.rs"]
+mod tiny_calibration;
 use paths::{examples, scratch};
+use tiny_calibration::tiny;
 
 use rockdem::calibration_file;
 use rockdem_lab::calibration::driver::envelope_property;
 use rockdem_lab::calibration::target::Property;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn rockdem(args: &[&std::ffi::OsStr]) -> Output {
@@ -96,23 +98,6 @@ fn the_example_calibrates_against_the_laboratory_data() {
         assert!(close(*s3 + 1.0, *l3 + 1.0) && close(*s1, *l1), "{s3} {s1} vs {l3} {l1}");
     }
     assert!(cf.material_path.ends_with("materials/synthetic-rock.toml"));
-}
-
-/// A calibration of two parameters on tiny specimens, cheap enough for the test suite.
-fn tiny(dir: &Path) -> PathBuf {
-    std::fs::copy(examples().join("materials/synthetic-rock.toml"), dir.join("rock.toml")).unwrap();
-    let file = dir.join("tiny.toml");
-    std::fs::write(
-        &file,
-        "material = \"rock.toml\"\nseeds = [1, 2]\n[budget]\nevaluations = 6\n[stages]\niterations = 1\n\
-         [parameters]\n\"flat_joint.tensile_strength\" = [\"1 MPa\", \"12 MPa\"]\n\
-         \"flat_joint.cohesion\" = [\"2 MPa\", \"30 MPa\"]\n\
-         [targets]\nucs = \"6 MPa\"\nbrazilian_strength = \"1 MPa\"\n\
-         [specimens]\ncompression = \"rectangle:8mmx16mm\"\nbrazilian = \"disc:10mm\"\n\
-         [loading.compression]\nstrain_rate = \"2 /s\"\npost_peak = 0.9\nseating_max_steps = 2000\n",
-    )
-    .unwrap();
-    file
 }
 
 #[test]

@@ -6,49 +6,16 @@
 #[path = "support/paths.rs"]
 mod paths;
 use paths::{assert_no_temporaries, examples, scratch};
+#[path = "support/interrupt.rs"]
+mod interrupt;
+#[path = "support/tiny_study.rs"]
+mod tiny_study;
+use interrupt::{clock_random, done, stop_after};
+use tiny_study::tiny_study;
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-
-/// The test files and laboratory data of the tiny study, written into `dir`; returns the
-/// study file. `extra` is appended to the study file.
-fn tiny_study(dir: &Path, extra: &str) -> PathBuf {
-    let material = examples().join("materials/synthetic-rock.toml").display().to_string().replace('\\', "/");
-    let write = |name: &str, body: &str| {
-        std::fs::write(dir.join(name), format!("material = \"{material}\"\n{body}")).unwrap()
-    };
-    write(
-        "ucs.toml",
-        "test = \"ucs\"\nshape = \"rectangle:10mmx20mm\"\n[loading]\nstrain_rate = \"2 /s\"\n[record]\nevery = 20\n[ae]\n",
-    );
-    write("brazilian.toml", "test = \"brazilian\"\nshape = \"disc:12mm\"\n[record]\nevery = 10\n");
-    write(
-        "biaxial.toml",
-        "test = \"biaxial\"\nshape = \"rectangle:10mmx20mm\"\n[loading]\nconfinement = [\"0 MPa\"]\nstrain_rate = \"2 /s\"\n\
-         post_peak = 0.9\n[record]\nevery = 20\n",
-    );
-    write(
-        "shear.toml",
-        "test = \"direct_shear\"\nshape = \"shear-block:20mmx10mm\"\n[loading]\nnormal_stress = \"0.51 MPa\"\n\
-         max_shear_displacement = \"0.1 mm\"\nramp_steps = 200\nseating_ratio = 1e-3\nseating_max_steps = 3000\n\
-         [record]\nevery = 20\n[ae]\n",
-    );
-    std::fs::copy(examples().join("data/synthetic-rock/properties.csv"), dir.join("properties.csv")).unwrap();
-    std::fs::write(dir.join("triaxial.csv"), "sigma3 [MPa],sigma1 [MPa]\n0,12.4\n1,20.85\n").unwrap();
-    let study = dir.join("study.toml");
-    std::fs::write(
-        &study,
-        format!(
-            "material = \"{material}\"\nseeds = [1, 2]\n[laboratory]\nproperties = \"properties.csv\"\n\
-             triaxial = {{ file = \"triaxial.csv\", sigma3 = \"sigma3\", sigma1 = \"sigma1\" }}\n\
-             [tests]\nucs = \"ucs.toml\"\nbrazilian = \"brazilian.toml\"\nbiaxial = \"biaxial.toml\"\n\
-             direct_shear = \"shear.toml\"\n{extra}"
-        ),
-    )
-    .unwrap();
-    study
-}
+use std::path::Path;
+use std::process::{Command, Output};
 
 fn study(file: &Path, out: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rockdem"))
@@ -168,34 +135,13 @@ fn a_killed_study_resumes_to_the_same_outputs_without_rerunning_a_finished_test(
     ok(&study(&file, &whole, &["--threads", "2", "--quiet"]));
 
     let cut = dir.join("cut");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rockdem"))
-        .arg("study")
-        .arg(&file)
-        .args(["--out", cut.to_str().unwrap(), "--threads", "1", "--quiet"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    // Kill it once a pseudo-random number (1 to 4, from the clock) of tests have finished.
-    let wanted = 1
-        + (std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().subsec_nanos() % 4)
-            as usize;
     let journal = cut.join("journal.jsonl");
-    let done = || std::fs::read_to_string(&journal).map(|t| t.matches("\"Done\"").count()).unwrap_or(0);
-    while done() < wanted {
-        assert!(child.try_wait().unwrap().is_none(), "the study ended before it could be killed");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let before = done();
+    let mut command = Command::new(env!("CARGO_BIN_EXE_rockdem"));
+    command.arg("study").arg(&file).args(["--out", cut.to_str().unwrap(), "--threads", "1", "--quiet"]);
+    let before = stop_after(&mut command, &journal, clock_random(4), false);
     assert!(before < 10, "killed before the end");
     let stamp = |d: &str| std::fs::metadata(cut.join(d).join("summary.json")).and_then(|m| m.modified()).ok();
-    let text = std::fs::read_to_string(&journal).unwrap();
-    let finished: Vec<String> = text
-        .lines()
-        .filter_map(|l| serde_json::from_str::<Value>(l).ok()?["Done"]["job"].as_str().map(str::to_string))
-        .collect();
+    let finished = done(&journal);
     let stamps: Vec<_> = finished.iter().map(|d| stamp(d)).collect();
 
     let out = study(&file, &cut, &["--resume", "--threads", "2"]);
@@ -356,7 +302,7 @@ fn the_tables_of_known_results_are_exact() {
         std::fs::create_dir_all(&d).unwrap();
         std::fs::write(d.join("summary.json"), serde_json::to_vec(&summary).unwrap()).unwrap();
     }
-    rockdem::study_tables::write(&out, &st, &jobs).unwrap();
+    rockdem::study_tables::write(&out, &st, &jobs, &[]).unwrap();
     let t = json(&out.join("summary.json"))["tables"].clone();
     let row =
         |p: &str| t["properties"].as_array().unwrap().iter().find(|r| r["property"] == p).unwrap().clone();

@@ -1,10 +1,9 @@
-//! The virtual tests of a calibration evaluation, run in parallel: one specimen per shape and
-//! seed, then every (test, seed) pair on its own copy.
+//! The virtual tests of a calibration evaluation: which specimen each needs and how it is
+//! run. The command line farms them over threads or MPI ranks (its `farm` module), one
+//! specimen per material, shape and seed.
 
-use super::driver::{Lab, LabFailure};
 use super::parameter::{Parameter, Ties, apply};
 use super::target::TestId;
-use crate::genesis::genesis;
 use crate::machines::compression::{self, CompressionSettings};
 use crate::machines::outcome::Outcome;
 use crate::machines::{
@@ -13,7 +12,6 @@ use crate::machines::{
 use crate::material::Material;
 use crate::shape::Shape;
 use crate::specimen::Specimen;
-use rayon::prelude::*;
 use rockdem_engine::EngineError;
 
 /// What one virtual test gave: its strength and, for compression, its elastic constants.
@@ -32,7 +30,7 @@ pub struct TestResult {
 }
 
 /// The specimens and machine settings of the virtual tests.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct VirtualLab {
     /// Shape of the compression specimens (UCS and biaxial).
     pub compression_shape: Shape,
@@ -49,7 +47,8 @@ pub struct VirtualLab {
 }
 
 impl VirtualLab {
-    fn shape(&self, test: TestId) -> Shape {
+    /// The specimen shape of `test`.
+    pub fn shape(&self, test: TestId) -> Shape {
         match test {
             TestId::Compression { .. } => self.compression_shape,
             TestId::Brazilian => self.brazilian_shape,
@@ -57,30 +56,9 @@ impl VirtualLab {
         }
     }
 
-    /// Runs every `(test, seed)` job on `material`, in parallel, and returns their results in
-    /// job order. The specimens are made once per shape and seed. Deterministic: each job's
-    /// result does not depend on the others or on the thread count.
-    pub fn run(&self, material: &Material, jobs: &[(TestId, u64)]) -> Result<Vec<TestResult>, EngineError> {
-        let mut needed: Vec<(Shape, u64)> = Vec::new();
-        for &(t, seed) in jobs {
-            let key = (self.shape(t), seed);
-            if !needed.contains(&key) {
-                needed.push(key);
-            }
-        }
-        let specimens: Vec<Specimen> = needed
-            .par_iter()
-            .map(|&(shape, seed)| genesis(material, shape, seed))
-            .collect::<Result<_, _>>()?;
-        jobs.par_iter()
-            .map(|&(t, seed)| {
-                let k = needed.iter().position(|&n| n == (self.shape(t), seed)).expect("made above");
-                self.test(t, specimens[k].clone())
-            })
-            .collect()
-    }
-
-    fn test(&self, t: TestId, specimen: Specimen) -> Result<TestResult, EngineError> {
+    /// Runs `test` on `specimen` (of [`VirtualLab::shape`]). Deterministic: the result does
+    /// not depend on other tests or on the thread count.
+    pub fn test(&self, t: TestId, specimen: Specimen) -> Result<TestResult, EngineError> {
         let mut quiet = |_: crate::machines::outcome::Progress<'_>| {};
         let outcome: Outcome = match t {
             TestId::Compression { sigma3 } => compression::run(
@@ -122,13 +100,5 @@ impl MaterialLab {
     pub fn material(&self, x: &[f64]) -> Material {
         let values: Vec<(Parameter, f64)> = self.parameters.iter().copied().zip(x.iter().copied()).collect();
         apply(&self.start, &self.ties, &values)
-    }
-}
-
-impl Lab for MaterialLab {
-    fn run(&self, x: &[f64], jobs: &[(TestId, u64)]) -> Result<Vec<TestResult>, LabFailure> {
-        let m = self.material(x);
-        m.validate().map_err(|e| LabFailure::Untestable(e.to_string()))?;
-        self.lab.run(&m, jobs).map_err(|e| LabFailure::Untestable(e.to_string()))
     }
 }

@@ -34,7 +34,7 @@ pub const COLUMNS: [&str; 10] = [
 ];
 
 /// Settings of the Brazilian test.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BrazilianSettings {
     /// Nominal strain rate ε̇ (1/s): each platen moves at `½ ε̇ D` (fistPkg `dc.fis`).
     pub strain_rate: f64,
@@ -112,7 +112,7 @@ impl BrazilianSettings {
 }
 
 /// How the disc is loaded.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Jaws {
     /// Flat platens (fistPkg `dc.fis`, ASTM D3967). A carved disc touches them at one or

@@ -59,7 +59,7 @@ pub const COLUMNS: [&str; 17] = [
 ];
 
 /// How a direct shear test is run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DirectShearSettings {
     /// Normal stress σn (CNL) or the initial σn0 (CNS), compression positive (Pa).
     pub normal_stress: f64,

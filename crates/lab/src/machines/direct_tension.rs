@@ -31,7 +31,7 @@ pub const COLUMNS: [&str; 10] = [
 ];
 
 /// Settings of the direct tension test.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DirectTensionSettings {
     /// Nominal strain rate ε̇ (1/s): each grip moves at `½ ε̇ H` (fistPkg `tt.fis`).
     pub strain_rate: f64,
