@@ -1,7 +1,7 @@
 //! `rockdem`: the command line of the virtual rock laboratory.
 
 use clap::{Parser, Subcommand};
-use rockdem::{bench, calibrate, envelope, genesis, replot, run, study, thresholds};
+use rockdem::{bench, calibrate, envelope, genesis, replot, run, study, sweep, thresholds};
 
 /// rockdem — a 2D bonded-particle virtual rock laboratory.
 #[derive(Parser)]
@@ -34,6 +34,10 @@ enum Command {
     /// then the tables against the laboratory, the thresholds with their seed spread, the
     /// figures and one report.
     Study(study::StudyArgs),
+    /// Sweep material and test parameters over a grid or a Latin hypercube with several seeds
+    /// per point (docs/sweep.md): every test resumably, in parallel or over MPI ranks, then
+    /// results.csv, points.csv, a figure per output and parameter, and one report.
+    Sweep(sweep::SweepArgs),
     /// Redraw every figure of a `rockdem run` output folder from its files, and write its
     /// report.html (one self-contained page) again.
     Plot(replot::PlotArgs),
@@ -46,6 +50,7 @@ impl Command {
         match self {
             Command::Calibrate(a) => a.runs.threads,
             Command::Study(a) => a.runs.threads,
+            Command::Sweep(a) => a.runs.threads,
             _ => None,
         }
     }
@@ -77,6 +82,7 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
         Command::Envelope(args) => envelope::run(&args),
         Command::Thresholds(args) => thresholds::run(&args),
         Command::Study(args) => study::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Plot(args) => replot::run(&args),
     }
 }

@@ -37,10 +37,11 @@ fn every_example_parses_and_validates() {
     let mut seen = Vec::new();
     for entry in std::fs::read_dir(examples()).unwrap() {
         let path = entry.unwrap().path();
-        // Calibration and study files are checked in calibrate_cli.rs and study_cli.rs.
+        // Calibration, study and sweep files are checked in calibrate_cli.rs, study_cli.rs
+        // and sweep_cli.rs.
         let other = path.file_name().is_some_and(|n| {
             let n = n.to_string_lossy();
-            n.starts_with("calibrate-") || n.starts_with("study-")
+            n.starts_with("calibrate-") || n.starts_with("study-") || n.starts_with("sweep-")
         });
         if path.extension().is_some_and(|e| e == "toml") && !other {
             let tf = test_file::load(&path).unwrap_or_else(|e| panic!("{e}"));

@@ -12,6 +12,7 @@ mod seed_curves;
 mod shear;
 mod specimen;
 mod stress;
+mod sweep_points;
 mod thresholds;
 
 pub use convergence::convergence_plot;
@@ -20,6 +21,7 @@ pub use seed_curves::{SeedCurve, seed_curves};
 pub use shear::shear_curves;
 pub use specimen::{CrackSegment, DiscColour, EventMark, SPECIMEN_WIDTH, specimen_plot};
 pub use stress::{Mark, stress_curve};
+pub use sweep_points::{PointSeries, sweep_points};
 pub use thresholds::{THRESHOLDS_SIZE, threshold_diagnostics};
 
 use anyhow::{Context, anyhow};
