@@ -63,10 +63,14 @@ fn main() -> anyhow::Result<()> {
         // Every rank parses the same command line; rank 0 runs it and the others serve its
         // tasks until it is done (docs/farm.md).
         let _universe = rockdem::farm::mpi::initialize()?;
-        if rockdem::farm::mpi::rank() > 0 {
-            return rockdem::farm::mpi::serve(command.farm_threads());
+        let result = match rockdem::farm::mpi::rank() {
+            0 => dispatch(command),
+            _ => rockdem::farm::mpi::serve(command.farm_threads()),
+        };
+        // A failed rank may leave others waiting on it: end the whole job, with the message.
+        if let Err(e) = &result {
+            rockdem::farm::mpi::abort(e);
         }
-        let result = dispatch(command);
         rockdem::farm::mpi::stop_serving();
         return result;
     }

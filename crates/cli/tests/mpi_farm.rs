@@ -11,6 +11,9 @@ use paths::{assert_no_temporaries, examples, scratch};
 #[path = "support/interrupt.rs"]
 mod interrupt;
 use interrupt::{clock_random, done, stop_after};
+#[path = "support/many_runs.rs"]
+mod many_runs;
+use many_runs::same_files as same;
 #[path = "support/tiny_study.rs"]
 mod tiny_study;
 use tiny_study::tiny_study;
@@ -41,13 +44,6 @@ fn mpirun(ranks: usize, args: &[&str], out: &Path) -> Command {
 
 fn ok(what: &str, out: &Output) {
     assert!(out.status.success(), "{what} failed:\n{}", String::from_utf8_lossy(&out.stderr));
-}
-
-fn same(a: &Path, b: &Path, names: &[&str]) {
-    for name in names {
-        let (x, y) = (std::fs::read(a.join(name)).unwrap(), std::fs::read(b.join(name)).unwrap());
-        assert!(x == y, "{name} differs between {} and {}", a.display(), b.display());
-    }
 }
 
 /// The ranks `timings.csv` says the tests ran on.
@@ -160,4 +156,33 @@ fn strip_clock(v: &mut serde_json::Value) {
         serde_json::Value::Array(a) => a.iter_mut().for_each(strip_clock),
         _ => {}
     }
+}
+
+#[test]
+fn a_bad_sweep_file_under_mpi_ends_the_whole_job_with_its_message() {
+    let dir = scratch("bad");
+    let test = examples().join("sweep-tiny/shear.toml");
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, format!("test = {:?}\n[vary]\ngrain_sise = [\"1 mm\"]\n", test.to_str().unwrap()))
+        .unwrap();
+    let out = dir.join("out");
+    let mut child = mpirun(3, &["sweep", file.to_str().unwrap()], &out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Rank 0 fails before any task; the serving ranks must not be left waiting for one.
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > std::time::Duration::from_secs(60) {
+            child.kill().unwrap();
+            panic!("the job hung after rank 0 failed");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let o = child.wait_with_output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted: {e}");
+    assert!(e.contains("vary.grain_sise") && e.contains("unknown parameter"), "{e}");
+    assert!(!out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(), "wrote {}", out.display());
 }

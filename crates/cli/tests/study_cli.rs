@@ -8,40 +8,28 @@ mod paths;
 use paths::{assert_no_temporaries, examples, scratch};
 #[path = "support/interrupt.rs"]
 mod interrupt;
+#[path = "support/many_runs.rs"]
+mod many_runs;
+use many_runs::{json, same_files};
 #[path = "support/tiny_study.rs"]
 mod tiny_study;
 use interrupt::{clock_random, done, stop_after};
 use tiny_study::tiny_study;
 
-use serde_json::Value;
 use std::path::Path;
 use std::process::{Command, Output};
-
-fn study(file: &Path, out: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rockdem"))
-        .arg("study")
-        .arg(file)
-        .arg("--out")
-        .arg(out)
-        .args(args)
-        .output()
-        .expect("rockdem runs")
-}
-
-fn json(path: &Path) -> Value {
-    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
-}
 
 /// The study's outputs that must not depend on how it was run: everything but timings.csv
 /// and the tests' own folders (whose summaries carry their wall-clock times).
 const STABLE: [&str; 6] =
     ["summary.json", "properties.csv", "envelope.csv", "thresholds.csv", "differences.csv", "report.html"];
 
+fn study(file: &Path, out: &Path, args: &[&str]) -> Output {
+    many_runs::many_runs("study", file, out, args)
+}
+
 fn same_outputs(a: &Path, b: &Path) {
-    for name in STABLE {
-        let (x, y) = (std::fs::read(a.join(name)).unwrap(), std::fs::read(b.join(name)).unwrap());
-        assert!(x == y, "{name} differs between {} and {}", a.display(), b.display());
-    }
+    same_files(a, b, &STABLE);
 }
 
 fn ok(out: &Output) {

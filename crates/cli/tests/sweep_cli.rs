@@ -6,23 +6,22 @@
 #[path = "support/paths.rs"]
 mod paths;
 use paths::{assert_no_temporaries, examples, scratch};
+#[path = "support/many_runs.rs"]
+mod many_runs;
+use many_runs::{json, same_files};
 #[path = "support/interrupt.rs"]
 mod interrupt;
 use interrupt::{clock_random, done, stop_after};
 
-use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn sweep(file: &Path, out: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rockdem"))
-        .arg("sweep")
-        .arg(file)
-        .arg("--out")
-        .arg(out)
-        .args(args)
-        .output()
-        .expect("rockdem runs")
+    many_runs::many_runs("sweep", file, out, args)
+}
+
+fn same_outputs(a: &Path, b: &Path) {
+    same_files(a, b, &STABLE);
 }
 
 fn ok(out: &Output) {
@@ -36,13 +35,6 @@ fn tiny() -> PathBuf {
 /// The outputs that must not depend on how the sweep ran: all but timings.csv.
 const STABLE: [&str; 4] = ["results.csv", "points.csv", "summary.json", "report.html"];
 
-fn same_outputs(a: &Path, b: &Path) {
-    for name in STABLE {
-        let (x, y) = (std::fs::read(a.join(name)).unwrap(), std::fs::read(b.join(name)).unwrap());
-        assert!(x == y, "{name} differs between {} and {}", a.display(), b.display());
-    }
-}
-
 /// results.csv as header → column maps, one per row.
 fn rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
     let mut r = csv::Reader::from_path(path).unwrap();
@@ -50,10 +42,6 @@ fn rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
     r.records()
         .map(|rec| header.iter().cloned().zip(rec.unwrap().iter().map(String::from)).collect())
         .collect()
-}
-
-fn json(path: &Path) -> Value {
-    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
 
 /// A quantity as the material file writes it, in SI.

@@ -85,9 +85,21 @@ pub fn serve(threads: Option<usize>) -> anyhow::Result<()> {
     }
 }
 
-/// Tells every serving rank to return (rank 0, once its command has ended).
+/// Ends the whole job after an error on this rank, which is printed first: other ranks may be
+/// waiting on this one (a serving rank for its next task, rank 0 for a reply), so a plain
+/// exit could leave the job hanging until the scheduler's time limit.
+pub fn abort(error: &anyhow::Error) -> ! {
+    let world = SimpleCommunicator::world();
+    eprintln!("Error (rank {}): {error:?}", world.rank());
+    world.abort(1)
+}
+
+/// Tells every serving rank to return (rank 0, once its command has ended well).
 pub fn stop_serving() {
     let world = SimpleCommunicator::world();
+    if world.rank() != 0 {
+        return;
+    }
     for r in 1..world.size() {
         world.process_at_rank(r).send_with_tag(&[0u8][..], STOP);
     }
