@@ -8,12 +8,17 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::path::PathBuf;
 
+/// The number of workers `--threads` asks for (default: all cores).
+pub fn thread_count(threads: Option<usize>) -> anyhow::Result<usize> {
+    match threads.unwrap_or_else(rayon::current_num_threads) {
+        0 => bail!("--threads 0: expected at least 1 thread"),
+        n => Ok(n),
+    }
+}
+
 /// The pool of `threads` workers (default: all cores) and its size.
 pub fn pool(threads: Option<usize>) -> anyhow::Result<(usize, rayon::ThreadPool)> {
-    let n = threads.unwrap_or_else(rayon::current_num_threads);
-    if n == 0 {
-        bail!("--threads 0: expected at least 1 thread");
-    }
+    let n = thread_count(threads)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().context("starting the thread pool")?;
     Ok((n, pool))
 }

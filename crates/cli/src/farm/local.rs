@@ -1,6 +1,8 @@
-//! The local back end: one task per worker thread of this process. The tasks run on one
-//! rayon pool, so a test's own parallel loops use the threads of slots that have come free
-//! (the last, long test of a run is not left on one core).
+//! The local back end: one task per slot of this process, each slot with its own rayon pool.
+//! Own pools, because tests sharing one pool wait on each other: a test's parallel loop joins
+//! work that the other slot's thread may have stolen in the middle of its own test (measured
+//! on the farm benchmark, BENCHMARKS.md: two tests on one shared 2-thread pool took 46–62 s,
+//! on two 1-thread pools as long as on two MPI ranks).
 
 use super::task::{Destination, Executor, Reply, Task};
 use super::{Finished, Transport};
@@ -13,23 +15,25 @@ type Done = (usize, Finished<Reply>);
 
 /// Tasks on the threads of a pool, test folders written straight into the output folder.
 pub struct Local {
-    pool: Arc<rayon::ThreadPool>,
-    slots: usize,
+    pools: Vec<rayon::ThreadPool>,
     executor: Arc<Executor>,
     host: String,
     done: (Sender<Done>, Receiver<Done>),
 }
 
 impl Local {
-    /// `slots` tasks at a time on `pool`, writing test folders under `out`.
-    pub fn new(pool: Arc<rayon::ThreadPool>, slots: usize, out: &Path) -> Local {
-        Local {
-            pool,
-            slots,
+    /// `slots` tasks at a time, each on `threads` threads of its own, writing test folders
+    /// under `out`.
+    pub fn new(slots: usize, threads: usize, out: &Path) -> anyhow::Result<Local> {
+        let pools = (0..slots)
+            .map(|_| crate::pool::pool(Some(threads)).map(|(_, p)| p))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        Ok(Local {
+            pools,
             executor: Arc::new(Executor::new(slots, Destination::Folder(out.to_path_buf()))),
             host: super::host_name(),
             done: channel(),
-        }
+        })
     }
 }
 
@@ -38,13 +42,13 @@ impl Transport for Local {
     type Reply = Reply;
 
     fn slots(&self) -> usize {
-        self.slots
+        self.pools.len()
     }
 
     fn start(&mut self, slot: usize, index: usize, task: &Task) -> anyhow::Result<()> {
         let (task, executor, host, tx) =
             (task.clone(), self.executor.clone(), self.host.clone(), self.done.0.clone());
-        self.pool.spawn(move || {
+        self.pools[slot].spawn(move || {
             let finished = executor.finish(index, &task, 0, &host);
             // The receiver lives as long as the farm that waits for this task.
             let _ = tx.send((slot, finished));
@@ -71,6 +75,6 @@ impl Local {
 
     /// The threads, for the progress line.
     pub fn describe(&self) -> String {
-        format!("{} thread(s)", self.slots)
+        format!("{} thread(s)", self.pools.len())
     }
 }

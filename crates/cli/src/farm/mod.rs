@@ -104,8 +104,7 @@ impl Backend {
         if let Some(m) = mpi::Mpi::coordinator(threads, out)? {
             return Ok(Backend::Mpi(m));
         }
-        let (n, pool) = crate::pool::pool(threads)?;
-        Ok(Backend::Local(local::Local::new(std::sync::Arc::new(pool), n, out)))
+        Ok(Backend::Local(local::Local::new(crate::pool::thread_count(threads)?, 1, out)?))
     }
 
     /// What runs the tasks, for the progress line: "2 thread(s)".

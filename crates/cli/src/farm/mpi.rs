@@ -15,7 +15,6 @@ use mpi::topology::{Rank, SimpleCommunicator};
 use mpi::traits::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Duration;
 
 /// A task for a serving rank: postcard of `(index, Task)`.
@@ -126,8 +125,8 @@ impl Mpi {
         if world.size() < 2 {
             return Ok(None);
         }
-        let (threads, pool) = pool(threads, &world)?;
-        let local = Local::new(Arc::new(pool), 1, out);
+        let threads = threads.unwrap_or_else(|| default_threads(&world));
+        let local = Local::new(1, threads, out)?;
         Ok(Some(Mpi { world, local, threads, out: out.to_path_buf(), folders: HashMap::new() }))
     }
 
