@@ -106,7 +106,8 @@ pub fn write(dir: &Path, sweep: &SweepFile, rows: &[Row], points: &[PointStats])
         if !packing.is_empty() {
             let s = series(sweep, points, rows, k, &packing, &|p| p.stats[porosity].map(|s| s.mean), o.scale);
             let stem = format!("{}_vs_porosity", o.name);
-            sweep_points(&s, "achieved porosity (mean over seeds)", o.label, grid, &dir.join(&stem))?;
+            // A scatter: the achieved porosity is a measured value, not a grid's axis.
+            sweep_points(&s, "achieved porosity (mean over seeds)", o.label, false, &dir.join(&stem))?;
             figures.push((stem, format!("{} against the specimens' achieved porosity", o.label)));
         }
     }
