@@ -203,18 +203,26 @@ fn run_pending(
     let material = crate::material_file::load(material_path)?;
     let material_bytes =
         std::fs::read(material_path).with_context(|| format!("cannot read {}", material_path.display()))?;
+    // Each test file once, however many seeds and conditions run it.
+    let test_bytes = study
+        .tests
+        .iter()
+        .map(|t| std::fs::read(&t.path).with_context(|| format!("cannot read {}", t.path.display())))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let mut tasks = Vec::new();
     for job in pending {
-        let t = study.tests.iter().find(|t| t.file.test == job.test).expect("a job's test is in the study");
-        let test_bytes =
-            std::fs::read(&t.path).with_context(|| format!("cannot read {}", t.path.display()))?;
+        let k =
+            study.tests.iter().position(|t| t.file.test == job.test).expect("a job's test is in the study");
         tasks.push(Task::Test(Box::new(TestTask {
             material: material.clone(),
             shape: shape_of(study, job.test),
             seed: job.seed,
-            machine: Machine::at(&t.file.loading, job.condition),
+            machine: Machine::at(&study.tests[k].file.loading, job.condition),
             dir: job.dir.clone(),
-            inputs: vec![("test.toml".into(), test_bytes), ("material.toml".into(), material_bytes.clone())],
+            inputs: vec![
+                ("test.toml".into(), test_bytes[k].clone()),
+                ("material.toml".into(), material_bytes.clone()),
+            ],
         })));
     }
     let costs: Vec<f64> = pending.iter().map(|j| cost(j)).collect();

@@ -13,7 +13,6 @@
 use crate::farm::task::{Reply, Task, TestTask};
 use crate::farm::{Backend, drive, longest_first};
 use crate::pool::{ManyRuns, Stamped, fingerprint};
-use crate::run::Machine;
 use crate::sweep_file::{self, SweepFile};
 use crate::{outputs, sweep_tables};
 use anyhow::Context;
@@ -169,12 +168,11 @@ pub fn run(sweep_args: &SweepArgs) -> anyhow::Result<()> {
 /// files for the folder's `inputs/`.
 fn task(sweep: &SweepFile, job: &Job) -> Task {
     let p = &sweep.points[job.point];
-    let machine: Machine = p.machine.clone();
     Task::Test(Box::new(TestTask {
         material: p.material.clone(),
         shape: sweep.shape,
         seed: job.seed,
-        machine,
+        machine: p.machine.clone(),
         dir: PathBuf::from(&job.dir),
         inputs: vec![
             ("test.toml".into(), p.test_text.clone().into_bytes()),

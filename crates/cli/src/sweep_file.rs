@@ -402,16 +402,7 @@ fn knob(
 ) -> Result<Knob, FileError> {
     let path = format!("vary.{name}");
     let unknown = |why: String| src.at_key(span.clone(), &path, why);
-    let material_value = |key: &str| -> Option<f64> {
-        let (table, k) = key.split_once('.')?;
-        let item = base.get(table)?.get(k)?;
-        match item.as_value()? {
-            toml_edit::Value::Float(f) => Some(*f.value()),
-            toml_edit::Value::Integer(i) => Some(*i.value() as f64),
-            toml_edit::Value::String(s) => units::parse(s.value(), Kind::Length).ok(),
-            _ => None,
-        }
-    };
+    let material_value = |key: &str| quantity_at(base, key).and_then(Result::ok);
     match name {
         "grain_size" => {
             let (lo, hi) = (material_value("particles.radius_min"), material_value("particles.radius_max"));
@@ -629,19 +620,27 @@ fn set(doc: &mut toml_edit::DocumentMut, key: &str, x: f64) {
     doc[table][k] = toml_edit::value(x);
 }
 
-/// Multiplies `table.key` by `factor` when the file has it (in SI).
-fn scale(doc: &mut toml_edit::DocumentMut, key: &str, factor: f64) -> anyhow::Result<()> {
+/// The value of `table.key` in SI (`None` when the file has no such key): a number as it is,
+/// a string read with the unit kind its unit names.
+fn quantity_at(doc: &toml_edit::DocumentMut, key: &str) -> Option<anyhow::Result<f64>> {
     let (table, k) = key.split_once('.').expect("keys are table.key");
-    let Some(item) = doc.get(table).and_then(|t| t.get(k)) else { return Ok(()) };
-    let x = match item.as_value() {
-        Some(toml_edit::Value::Float(f)) => *f.value(),
-        Some(toml_edit::Value::Integer(i)) => *i.value() as f64,
+    let item = doc.get(table)?.get(k)?;
+    Some(match item.as_value() {
+        Some(toml_edit::Value::Float(f)) => Ok(*f.value()),
+        Some(toml_edit::Value::Integer(i)) => Ok(*i.value() as f64),
         Some(toml_edit::Value::String(s)) => Kind::ALL
             .into_iter()
             .find_map(|kind| units::parse(s.value(), kind).ok())
-            .with_context(|| format!("cannot read {:?} as a quantity", s.value()))?,
-        _ => bail!("expected a number or a quantity"),
-    };
+            .with_context(|| format!("cannot read {:?} as a quantity", s.value())),
+        _ => Err(anyhow::anyhow!("expected a number or a quantity")),
+    })
+}
+
+/// Multiplies `table.key` by `factor` when the file has it (in SI).
+fn scale(doc: &mut toml_edit::DocumentMut, key: &str, factor: f64) -> anyhow::Result<()> {
+    let Some(x) = quantity_at(doc, key) else { return Ok(()) };
+    let x = x?;
+    let (table, k) = key.split_once('.').expect("keys are table.key");
     doc[table][k] = toml_edit::value(x * factor);
     Ok(())
 }
