@@ -61,6 +61,12 @@ pub enum EngineError {
         /// The time step in use (s).
         dt: f64,
     },
+    /// The run was asked to stop (Ctrl-C in Python, see `rockdem_lab::machines::interrupt`).
+    #[error("step {step}: the run was interrupted")]
+    Interrupted {
+        /// Step at which it stopped.
+        step: u64,
+    },
 }
 
 /// `Ok` when `ok` holds for a non-NaN `value`, else [`EngineError::InvalidParameter`] naming

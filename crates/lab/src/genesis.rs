@@ -300,6 +300,7 @@ fn calm(w: &mut World, m: &Material) -> Result<u64, EngineError> {
             zero_motion(w);
         }
         steps += CALM_CHECK;
+        crate::machines::interrupt::check(w)?;
     }
     Ok(steps)
 }
@@ -316,6 +317,7 @@ fn settle(
     while steps < max_steps {
         w.run(CHECK_EVERY)?;
         steps += CHECK_EVERY;
+        crate::machines::interrupt::check(w)?;
         if measure::unbalanced_ratio(w) <= limit || done(w) {
             break;
         }

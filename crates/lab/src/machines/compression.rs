@@ -415,6 +415,7 @@ pub fn run(
                 fraction,
                 world: w,
             });
+            super::interrupt::check(w)?;
         }
         if done {
             break;

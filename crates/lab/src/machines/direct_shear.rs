@@ -460,6 +460,7 @@ pub fn run(
             fraction: Some((ds / sb.max_shear_displacement).clamp(0.0, 1.0)),
             world: w,
         });
+        super::interrupt::check(w)?;
         let fallen_to = |f: f64| {
             peak.value > MIN_PEAK_FOR_STOP * s.normal_stress && tau < peak.value && peak.fallen_to(tau, f)
         };

@@ -89,6 +89,7 @@ impl ToFailure {
                 fraction: Some((strain / self.max_strain).min(1.0)),
                 world: w,
             });
+            super::interrupt::check(w)?;
             if peak.dropped(stress, self.post_peak, counts.total) {
                 return Ok(Failed { peak, post_peak_reached: true, steps });
             }

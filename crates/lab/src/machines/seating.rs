@@ -62,6 +62,7 @@ impl Seating {
                     fraction: None,
                     world: w,
                 });
+                super::interrupt::check(w)?;
                 if at_target && r <= self.ratio_limit {
                     return Ok(Seated { steps, converged: true, ratio: r });
                 }
