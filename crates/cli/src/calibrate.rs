@@ -3,18 +3,18 @@
 //! test in `DIR/journal.jsonl` so that a killed calibration continues with `--resume`. The
 //! tests of each evaluation are farmed over the threads or the MPI ranks ([`crate::farm`]).
 
-use crate::calibration_file;
-use crate::calibration_report::{self, Accuracy, Inputs, TargetRow};
 use crate::farm::task::{CalibrationTask, Reply, Task};
 use crate::farm::{Backend, drive, longest_first};
 use crate::pool::ManyRuns;
 use anyhow::Context;
-use rockdem_lab::calibration::driver::{Lab, LabFailure, calibrate};
+use rockdem_io::calibration_file;
+use rockdem_io::calibration_report::{self, Accuracy, Inputs, TargetRow};
+use rockdem_lab::calibration::driver::{Calibrated, Lab, LabFailure, calibrate};
 use rockdem_lab::calibration::journal::{EvaluationRecord, Journal};
 use rockdem_lab::calibration::target::TestId;
 use rockdem_lab::calibration::virtual_lab::{MaterialLab, TestResult};
 use std::cell::RefCell;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `rockdem calibrate`.
@@ -30,9 +30,47 @@ pub struct CalibrateArgs {
 
 /// Runs the command.
 pub fn run(cal: &CalibrateArgs) -> anyhow::Result<()> {
-    let args = &cal.runs;
+    let quiet = cal.runs.quiet;
+    let mut observe = |r: &EvaluationRecord| {
+        if !quiet {
+            eprintln!("{}", evaluation_line(r));
+        }
+    };
+    let done = calibrate_file(&cal.file, &cal.runs, &mut observe)?;
+    let mut table = String::new();
+    for row in &done.accuracy.targets {
+        table.push_str(&format!("{}\n", target_line(row)));
+    }
+    crate::stdout::print(&format!(
+        "calibration of {} ({:?} after {} evaluations):\n{table}  mean |error| {:.2} %, max |error| {:.2} %\n\
+         outputs: {} ({}, summary.json, report.html)\n",
+        cal.file.display(),
+        done.calibrated.stop,
+        done.calibrated.history.len(),
+        done.accuracy.mean_abs_error_percent,
+        done.accuracy.max_abs_error_percent,
+        cal.runs.out.display(),
+        calibration_report::MATERIAL_FILE,
+    ))
+}
+
+/// A finished calibration: its result and how well it meets the targets.
+pub struct Done {
+    /// The best point, the history and why it stopped.
+    pub calibrated: Calibrated,
+    /// Its error against each target.
+    pub accuracy: Accuracy,
+}
+
+/// Calibrates `file` into `args.out` (journal, calibrated material, summary.json, report.html),
+/// telling `observe` of each evaluation: the command's work, for every front end.
+pub fn calibrate_file(
+    file: &Path,
+    args: &ManyRuns,
+    observe: &mut dyn FnMut(&EvaluationRecord),
+) -> anyhow::Result<Done> {
     let started = Instant::now();
-    let cf = calibration_file::load(&cal.file)?;
+    let cf = calibration_file::load(file)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
     let mut journal: Journal = args.journal("calibration")?;
@@ -43,15 +81,9 @@ pub fn run(cal: &CalibrateArgs) -> anyhow::Result<()> {
         parameters: cf.problem.varied.iter().map(|v| v.parameter).collect(),
         lab: cf.lab.clone(),
     };
-    let quiet = args.quiet;
-    let mut observe = |r: &EvaluationRecord| {
-        if !quiet {
-            eprintln!("{}", evaluation_line(r));
-        }
-    };
     let farmed = FarmedLab { lab, backend };
-    let calibrated = calibrate(&cf.problem, &farmed, &mut journal, &mut observe)
-        .with_context(|| format!("the calibration of {} failed", cal.file.display()))?;
+    let calibrated = calibrate(&cf.problem, &farmed, &mut journal, observe)
+        .with_context(|| format!("the calibration of {} failed", file.display()))?;
     let material_text = calibration_report::material_file(
         &cf.material_text,
         &cf.material,
@@ -74,21 +106,7 @@ pub fn run(cal: &CalibrateArgs) -> anyhow::Result<()> {
         },
     )?;
     let accuracy = Accuracy::of(&cf.problem.targets, &calibrated.best);
-    let mut table = String::new();
-    for row in &accuracy.targets {
-        table.push_str(&format!("{}\n", target_line(row)));
-    }
-    crate::stdout::print(&format!(
-        "calibration of {} ({:?} after {} evaluations):\n{table}  mean |error| {:.2} %, max |error| {:.2} %\n\
-         outputs: {} ({}, summary.json, report.html)\n",
-        cf.path.display(),
-        calibrated.stop,
-        calibrated.history.len(),
-        accuracy.mean_abs_error_percent,
-        accuracy.max_abs_error_percent,
-        args.out.display(),
-        calibration_report::MATERIAL_FILE,
-    ))
+    Ok(Done { calibrated, accuracy })
 }
 
 /// One line per evaluation: its number, stage, RMS relative error and elapsed time, or why
@@ -154,6 +172,10 @@ impl Lab for FarmedLab {
             Ok(())
         })
         .map_err(|e| LabFailure::Stopped(format!("{e:#}")))?;
+        // A test stopped on request is no failure of the material: nothing is journalled.
+        if rockdem_lab::machines::interrupt::requested() {
+            return Err(LabFailure::Stopped("interrupted".into()));
+        }
         if let Some(why) = failed {
             return Err(LabFailure::Untestable(why));
         }

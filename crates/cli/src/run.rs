@@ -8,22 +8,15 @@
 //! and adds `rate_check` to the summaries (brief §2.6, check 3). `--vtk-every N` (or
 //! `record.vtk_every`) adds a ParaView time series of the loading to each test's folder.
 
-use crate::genesis::{describe_shape, round_sig};
 use crate::progress::Display;
-use crate::test_file::{self, Loading, SpecimenSource, Test, TestFile, sigma3_dir};
-use crate::{outputs, vtk};
-use anyhow::{Context, bail};
 use clap::Args;
-use rockdem_engine::EngineError;
-use rockdem_lab::atomic::write_atomic;
-use rockdem_lab::machines::brazilian::{self, BrazilianSettings};
-use rockdem_lab::machines::compression::{self, CompressionSettings};
-use rockdem_lab::machines::direct_shear::{self, DirectShearSettings};
-use rockdem_lab::machines::direct_tension::{self, DirectTensionSettings};
-use rockdem_lab::machines::outcome::{Outcome, Progress, Summary};
+use rockdem_io::format::round_sig;
+use rockdem_io::shape::describe_shape;
+use rockdem_io::test_file::{Loading, SpecimenSource, Test, TestFile};
+use rockdem_io::test_run::{self, Job, Observer, Options, RATE_CHANGE_LIMIT, Ran, THRESHOLD_MOVE_LIMIT};
+use rockdem_lab::machines::outcome::{Progress, Summary};
 use rockdem_lab::material::Material;
 use rockdem_lab::specimen::Specimen;
-use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -51,380 +44,88 @@ pub struct RunArgs {
     pub vtk_every: Option<u64>,
 }
 
-/// A relative change of the peak at half the rate from this on is a warning: the 2 % the
-/// examples' and the calibration's default rates are chosen to meet (issue 15).
-pub const RATE_CHANGE_LIMIT: f64 = 0.02;
-
-/// Largest move of CI or CD (points of the peak) at half the loading rate for the thresholds
-/// to count as converged in the rate (issue 16).
-pub const THRESHOLD_MOVE_LIMIT: f64 = 2.0;
-
-/// One machine run with its settings: data, so that a farmed test can be sent to another
-/// process ([`crate::farm`]).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub enum Machine {
-    /// UCS or biaxial compression.
-    Compression(CompressionSettings),
-    /// Brazilian disc.
-    Brazilian(BrazilianSettings),
-    /// Direct tension.
-    DirectTension(DirectTensionSettings),
-    /// Direct shear (CNL or CNS).
-    DirectShear(DirectShearSettings),
-}
-
-impl Machine {
-    /// The machine of `loading` at one condition of a study: σ3 of a biaxial test, σn (the
-    /// initial one under CNS) of a direct shear; `None` keeps the file's.
-    pub fn at(loading: &Loading, condition: Option<f64>) -> Machine {
-        match (loading, condition) {
-            (Loading::Ucs(s), _) => Machine::Compression(*s),
-            (Loading::Biaxial { settings, sigma3, .. }, c) => {
-                Machine::Compression(CompressionSettings { confinement: c.unwrap_or(sigma3[0]), ..*settings })
-            }
-            (Loading::Brazilian(s), _) => Machine::Brazilian(s.clone()),
-            (Loading::DirectTension(s), _) => Machine::DirectTension(s.clone()),
-            (Loading::DirectShear(s), c) => Machine::DirectShear(DirectShearSettings {
-                normal_stress: c.unwrap_or(s.normal_stress),
-                ..s.clone()
-            }),
-        }
-    }
-
-    /// Runs the test on `specimen`.
-    pub fn run(
-        &self,
-        specimen: Specimen,
-        progress: &mut dyn FnMut(Progress),
-    ) -> Result<Outcome, EngineError> {
-        match self {
-            Machine::Compression(s) => compression::run(specimen, s, progress),
-            Machine::Brazilian(s) => brazilian::run(specimen, s, progress),
-            Machine::DirectTension(s) => direct_tension::run(specimen, s, progress),
-            Machine::DirectShear(s) => direct_shear::run(specimen, s, progress),
-        }
-    }
-}
-
-/// One test of the run: where its outputs go (relative to DIR) and, in a series, its σ3.
-struct Job {
-    dir: PathBuf,
-    sigma3: Option<f64>,
-    machine: Machine,
-}
-
-/// The tests a loading stands for: one, or one per σ3 of a biaxial list.
-fn jobs_of(loading: &Loading) -> Vec<Job> {
-    match loading {
-        Loading::Biaxial { sigma3, list: true, .. } => sigma3
-            .iter()
-            .map(|&c| Job {
-                dir: PathBuf::from(sigma3_dir(c)),
-                sigma3: Some(c),
-                machine: Machine::at(loading, Some(c)),
-            })
-            .collect(),
-        Loading::Biaxial { sigma3, list: false, .. } => {
-            vec![Job { dir: PathBuf::new(), sigma3: Some(sigma3[0]), machine: Machine::at(loading, None) }]
-        }
-        _ => vec![Job { dir: PathBuf::new(), sigma3: None, machine: Machine::at(loading, None) }],
-    }
-}
-
 /// Runs the test file.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
-    let tf = test_file::load(&args.test)?;
-    // The material is read before anything is written, so a bad one costs nothing.
-    let material = match &tf.specimen {
-        SpecimenSource::Genesis { material, .. } => Some(crate::material_file::load(material)?),
-        SpecimenSource::File(_) => None,
-    };
+    let prepared = test_run::prepare(&args.test)?;
     let (_, pool) = crate::pool::pool(args.threads)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
-    pool.install(|| run_file(args, &tf, material))
-}
-
-fn run_file(args: &RunArgs, tf: &TestFile, material: Option<Material>) -> anyhow::Result<()> {
-    let specimen = make_specimen(args, tf, material)?;
-    if let Err(need) = tf.test.check_shape(&specimen.shape) {
-        bail!(
-            "{}: the {} test needs {need}, but the specimen is a {}",
-            args.test.display(),
-            tf.test.name(),
-            describe_shape(&specimen.shape)
-        );
-    }
-    println!("{}", header(tf, &specimen, &args.out));
-
-    let jobs = jobs_of(&tf.loading);
-    let mut inputs = vec![("test.toml", args.test.as_path())];
-    if let SpecimenSource::Genesis { material, .. } = &tf.specimen {
-        inputs.push(("material.toml", material.as_path()));
-    }
-    outputs::write_inputs(&args.out, &inputs)?;
-    let mut results: Vec<(Outcome, Option<RateCheck>)> = Vec::new();
-    let mut summaries = Vec::new();
-    for job in &jobs {
-        let dir = args.out.join(&job.dir);
-        let outcome = run_job(args, tf, job, &specimen, &dir)?;
-        outputs::write_inputs(&dir, &inputs)?;
-        summaries.push(outputs::write(&dir, &outcome)?);
-        results.push((outcome, None));
-    }
-    if args.check_rate {
-        let half_dir = args.out.join("half-rate");
-        let runs = results.iter_mut().zip(&mut summaries);
-        for (((full, check), summary), job) in runs.zip(jobs_of(&tf.loading.half_rate())) {
-            let dir = half_dir.join(&job.dir);
-            let half = run_job(args, tf, &job, &specimen, &dir)?;
-            outputs::write_inputs(&dir, &inputs)?;
-            let half_summary = outputs::write(&dir, &half)?;
-            let rc = RateCheck::new(full.summary.peak_strength_pa, half.summary.peak_strength_pa)
-                .with_thresholds(&reported(summary), &reported(&half_summary));
-            summary["rate_check"] = rc.json();
-            outputs::write_summary(&args.out.join(&job.dir), summary)?;
-            *check = Some(rc);
-        }
-    }
-    if let Loading::Biaxial { list: true, .. } = tf.loading {
-        write_series(&args.out, &jobs, &results)?;
-    }
-
-    print!("{}", result_table(tf, &jobs, &results));
-    for (job, (outcome, check)) in jobs.iter().zip(&results) {
+    let options = Options { check_rate: args.check_rate, vtk_every: args.vtk_every };
+    let tf = prepared.file.clone();
+    let mut terminal = Terminal { args, tf: &tf, display: None };
+    let finished = pool.install(|| test_run::run(prepared, Some(&args.out), options, &mut terminal))?;
+    print!("{}", result_table(&tf, &finished.jobs, &finished.results));
+    let jobs = &finished.jobs;
+    for (job, ran) in jobs.iter().zip(&finished.results) {
         let at = job.sigma3.filter(|_| jobs.len() > 1).map(|s| format!(" (σ3 = {} MPa)", mpa(s)));
         let at = at.unwrap_or_default();
-        for w in &outcome.summary.quasi_static.warnings {
+        for w in &ran.outcome.summary.quasi_static.warnings {
             eprintln!("warning: {w}{at}");
         }
-        let c = &outcome.summary.conditions;
+        let c = &ran.outcome.summary.conditions;
         if let (Some(0.0), Some(along)) = (c.get("central_split"), c.get("split_origin_along_over_r")) {
             eprintln!(
                 "warning: the split started {along:.2} R from the centre along the loaded diameter, beyond the \
                  central half: invalid by the ISRM method (its strength is the tensile stress at the centre){at}"
             );
         }
-        if let Some(rc) = check {
+        if let Some(rc) = &ran.rate_check {
             for (name, moved) in rc.moved_thresholds() {
                 eprintln!(
                     "warning: at half the loading rate {name} moved by {moved:+.1} points of the peak (limit \
                      ±{THRESHOLD_MOVE_LIMIT:.0}){at}: the thresholds are not rate-independent; lower the loading rate"
                 );
             }
-        }
-        if let Some(rc) = check
-            && !rc.ok()
-        {
-            eprintln!(
-                "warning: at half the loading rate the peak changed by {:+.1} % (limit ±{:.0} %){at}: the test is \
-                 not rate-independent; lower the loading rate",
-                100.0 * rc.relative_change,
-                100.0 * RATE_CHANGE_LIMIT
-            );
+            if !rc.ok() {
+                eprintln!(
+                    "warning: at half the loading rate the peak changed by {:+.1} % (limit ±{:.0} %){at}: the test \
+                     is not rate-independent; lower the loading rate",
+                    100.0 * rc.relative_change,
+                    100.0 * RATE_CHANGE_LIMIT
+                );
+            }
         }
     }
     println!("outputs: {}", args.out.display());
     Ok(())
 }
 
-/// Genesis (writing `genesis-report.json`) or a saved specimen.
-fn make_specimen(args: &RunArgs, tf: &TestFile, material_read: Option<Material>) -> anyhow::Result<Specimen> {
-    match (&tf.specimen, material_read) {
-        (SpecimenSource::File(path), _) => {
-            Specimen::read(path).with_context(|| format!("cannot read the specimen {}", path.display()))
+/// The terminal's view of a run: the genesis table, the header line and the progress line.
+struct Terminal<'a> {
+    args: &'a RunArgs,
+    tf: &'a TestFile,
+    display: Option<Display>,
+}
+
+impl Observer for Terminal<'_> {
+    fn genesis_started(&mut self, material: &Material, tf: &TestFile) {
+        if let (false, SpecimenSource::Genesis { shape, seed, .. }) = (self.args.quiet, &tf.specimen) {
+            eprintln!("genesis of \"{}\": {}, seed {seed} …", material.name, describe_shape(shape));
         }
-        (SpecimenSource::Genesis { material, shape, seed }, m) => {
-            let m = match m {
-                Some(m) => m,
-                None => crate::material_file::load(material)?,
-            };
-            if !args.quiet {
-                eprintln!("genesis of \"{}\": {}, seed {seed} …", m.name, describe_shape(shape));
-            }
-            let specimen = rockdem_lab::genesis::genesis(&m, *shape, *seed)
-                .with_context(|| format!("genesis of {} failed", material.display()))?;
-            let path = args.out.join("genesis-report.json");
-            write_atomic(&path, &serde_json::to_vec_pretty(&specimen.report)?)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            if !args.quiet {
-                eprint!("{}", crate::genesis::format_report(&specimen.report, &m, shape));
+    }
+
+    fn specimen_ready(&mut self, specimen: &Specimen, made: bool) {
+        if made {
+            if !self.args.quiet {
+                eprint!(
+                    "{}",
+                    crate::genesis::format_report(&specimen.report, &specimen.material, &specimen.shape)
+                );
             }
             for w in &specimen.report.warnings {
                 eprintln!("warning: {w}");
             }
-            Ok(specimen)
+        }
+        println!("{}", header(self.tf, specimen, &self.args.out));
+    }
+
+    fn progress(&mut self, _job: &Job, p: &Progress) {
+        self.display.get_or_insert_with(|| Display::new(self.args.quiet)).update(p);
+    }
+
+    fn test_ended(&mut self) {
+        if let Some(d) = self.display.take() {
+            d.finish();
         }
     }
-}
-
-/// Runs one test on a copy of the specimen, with the progress line and, if asked for, the
-/// VTK time series of its loading into `dir`, the test's output folder.
-fn run_job(
-    args: &RunArgs,
-    tf: &TestFile,
-    job: &Job,
-    specimen: &Specimen,
-    dir: &Path,
-) -> anyhow::Result<Outcome> {
-    let display = Display::new(args.quiet);
-    let mut series = args.vtk_every.or(tf.vtk_every).map(|every| vtk::Series::new(dir, every));
-    // The machine cannot be stopped from here: the first failed snapshot ends the series
-    // and is reported once the test is over.
-    let mut series_error = None;
-    let mut progress = |p: Progress| {
-        display.update(&p);
-        if p.phase == "loading"
-            && series_error.is_none()
-            && let Some(s) = &mut series
-            && let Err(e) = s.record(p.world, p.cracks)
-        {
-            series_error = Some(e);
-        }
-    };
-    let result = job.machine.run(specimen.clone(), &mut progress);
-    display.finish();
-    let what = match job.sigma3 {
-        Some(s) => format!("the {} test at σ3 = {} MPa", tf.test.name(), mpa(s)),
-        None => format!("the {} test", tf.test.name()),
-    };
-    let series_error = series_error.map(|e| e.context(format!("the VTK time series of {what}")));
-    match (result, series_error) {
-        (Ok(outcome), None) => Ok(outcome),
-        (Ok(_), Some(e)) => Err(e),
-        (Err(test), series_error) => {
-            if let Some(e) = series_error {
-                eprintln!("error: {e:#}");
-            }
-            Err(test).with_context(|| format!("{what} of {} failed", args.test.display()))
-        }
-    }
-}
-
-/// The reported CI and CD of a test, in % of its peak.
-fn reported(summary: &serde_json::Value) -> [Option<f64>; 2] {
-    ["ci", "cd"].map(|k| summary["thresholds"]["chosen"][k]["percent_of_peak"].as_f64())
-}
-
-/// The peak, and CI and CD, at the full and at half the loading rate.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RateCheck {
-    /// Peak strength at the file's rate (Pa).
-    pub peak_full_pa: f64,
-    /// Peak strength at half of it (Pa).
-    pub peak_half_pa: f64,
-    /// (half − full)/full.
-    pub relative_change: f64,
-    /// CI and CD in % of the peak at the full and at half the rate, where both runs report
-    /// them.
-    pub thresholds: [Option<(f64, f64)>; 2],
-}
-
-impl RateCheck {
-    /// The check from the two peaks.
-    pub fn new(peak_full_pa: f64, peak_half_pa: f64) -> Self {
-        RateCheck {
-            peak_full_pa,
-            peak_half_pa,
-            relative_change: (peak_half_pa - peak_full_pa) / peak_full_pa,
-            thresholds: [None, None],
-        }
-    }
-
-    /// With the CI and CD (% of the peak) of the two runs.
-    pub fn with_thresholds(self, full: &[Option<f64>; 2], half: &[Option<f64>; 2]) -> Self {
-        let pair = |k: usize| full[k].zip(half[k]);
-        RateCheck { thresholds: [pair(0), pair(1)], ..self }
-    }
-
-    /// Whether the peak changed by less than [`RATE_CHANGE_LIMIT`].
-    pub fn ok(&self) -> bool {
-        self.relative_change.abs() < RATE_CHANGE_LIMIT
-    }
-
-    /// The thresholds that moved by more than [`THRESHOLD_MOVE_LIMIT`] points: name and move.
-    pub fn moved_thresholds(&self) -> Vec<(&'static str, f64)> {
-        ["CI", "CD"]
-            .into_iter()
-            .zip(self.thresholds)
-            .filter_map(|(name, t)| t.map(|(a, b)| (name, b - a)))
-            .filter(|(_, d)| d.abs() > THRESHOLD_MOVE_LIMIT)
-            .collect()
-    }
-
-    fn json(&self) -> serde_json::Value {
-        let pair = |t: Option<(f64, f64)>| {
-            t.map(|(a, b)| json!({"full_percent": a, "half_percent": b, "moved_points": b - a}))
-        };
-        json!({
-            "peak_full_pa": self.peak_full_pa,
-            "peak_half_pa": self.peak_half_pa,
-            "relative_change": self.relative_change,
-            "ci": pair(self.thresholds[0]),
-            "cd": pair(self.thresholds[1]),
-        })
-    }
-
-    /// The thresholds at half the rate for the result table: "CI 78.7 % (+0.4)".
-    fn describe_thresholds(&self) -> String {
-        ["CI", "CD"]
-            .into_iter()
-            .zip(self.thresholds)
-            .filter_map(|(name, t)| t.map(|(a, b)| format!(", {name} {b:.1} % ({:+.1})", b - a)))
-            .collect()
-    }
-}
-
-/// `DIR/envelope.csv` and `DIR/summary.json` of a biaxial series.
-fn write_series(dir: &Path, jobs: &[Job], results: &[(Outcome, Option<RateCheck>)]) -> anyhow::Result<()> {
-    let points: Vec<(f64, f64)> = jobs
-        .iter()
-        .zip(results)
-        .map(|(j, (o, _))| (j.sigma3.unwrap_or(0.0), o.summary.peak_strength_pa))
-        .collect();
-    outputs::write_envelope(dir, &points)?;
-    let runs: Vec<serde_json::Value> = jobs
-        .iter()
-        .zip(results)
-        .map(|(j, (o, rc))| {
-            let mut v = json!({
-                "sigma3_pa": j.sigma3.unwrap_or(0.0),
-                "sigma1_peak_pa": o.summary.peak_strength_pa,
-                "dir": j.dir.display().to_string(),
-                "cracks": o.summary.cracks,
-                "steps": o.summary.steps,
-                "wall_clock_s": o.summary.wall_clock_s,
-                "quasi_static_ok": o.summary.quasi_static.ok,
-            });
-            if let Some(rc) = rc {
-                v["rate_check"] = rc.json();
-            }
-            v
-        })
-        .collect();
-    let first = &results[0].0.summary;
-    let summary = json!({
-        "test": "biaxial",
-        "seed": first.seed,
-        "envelope": "envelope.csv",
-        "envelope_fit": envelope_fit(&points),
-        "runs": runs,
-        "wall_clock_s": results.iter().map(|(o, _)| o.summary.wall_clock_s).sum::<f64>(),
-    });
-    outputs::write_summary(dir, &summary)
-}
-
-/// The strength envelopes of a series (Pa, radians): Mohr-Coulomb, Hoek-Brown with 3 or
-/// more confinements, and its equivalent Mohr-Coulomb up to σci/4 (Hoek et al. 2002); each
-/// `null` when it cannot be fitted, with the reason under `errors`.
-fn envelope_fit(points: &[(f64, f64)]) -> serde_json::Value {
-    use rockdem_analysis::envelope;
-    let (s3, s1): (Vec<f64>, Vec<f64>) = points.iter().copied().unzip();
-    let mut errors = Vec::new();
-    let mc = envelope::mohr_coulomb(&s3, &s1).map_err(|e| errors.push(format!("Mohr-Coulomb: {e}"))).ok();
-    let hb = envelope::hoek_brown(&s3, &s1).map_err(|e| errors.push(format!("Hoek-Brown: {e}"))).ok();
-    let eq = hb.as_ref().map(|hb| envelope::equivalent_mohr_coulomb(hb, hb.sigma_ci / 4.0));
-    json!({ "mohr_coulomb": mc, "hoek_brown": hb, "equivalent_mohr_coulomb": eq, "errors": errors })
 }
 
 /// `v` in MPa with at most 6 significant decimals and no trailing zeros.
@@ -490,12 +191,13 @@ fn peak_name(test: Test) -> &'static str {
 
 /// The result table: per test, the peak, the moduli, the cracks, the steps and the
 /// wall-clock time; for a series, also the envelope.
-fn result_table(tf: &TestFile, jobs: &[Job], results: &[(Outcome, Option<RateCheck>)]) -> String {
+fn result_table(tf: &TestFile, jobs: &[Job], results: &[Ran]) -> String {
     let mut s = String::new();
     let row = |s: &mut String, label: &str, value: String| {
         let _ = writeln!(s, "  {label:<28}{value}");
     };
-    for (job, (o, rc)) in jobs.iter().zip(results) {
+    for (job, ran) in jobs.iter().zip(results) {
+        let (o, rc) = (&ran.outcome, &ran.rate_check);
         let sum: &Summary = &o.summary;
         match job.sigma3 {
             Some(s3) if jobs.len() > 1 => {
@@ -566,12 +268,12 @@ fn result_table(tf: &TestFile, jobs: &[Job], results: &[(Outcome, Option<RateChe
     }
     if jobs.len() > 1 {
         let _ = writeln!(s, "envelope (envelope.csv):\n  {:>10}  {:>14}", "σ3 MPa", "σ1 peak MPa");
-        for (job, (o, _)) in jobs.iter().zip(results) {
+        for (job, r) in jobs.iter().zip(results) {
             let _ = writeln!(
                 s,
                 "  {:>10}  {:>14.4}",
                 mpa(job.sigma3.unwrap_or(0.0)),
-                o.summary.peak_strength_pa * 1e-6
+                r.outcome.summary.peak_strength_pa * 1e-6
             );
         }
     }
@@ -581,29 +283,6 @@ fn result_table(tf: &TestFile, jobs: &[Job], results: &[(Outcome, Option<RateChe
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_rate_check_flags_two_percent() {
-        let rc = RateCheck::new(10e6, 10.6e6);
-        assert!((rc.relative_change - 0.06).abs() < 1e-12 && !rc.ok());
-        assert!(RateCheck::new(10e6, 9.85e6).ok());
-        assert!(!RateCheck::new(10e6, 9.75e6).ok());
-    }
-
-    #[test]
-    fn the_rate_check_flags_thresholds_that_move_more_than_two_points() {
-        let rc =
-            RateCheck::new(10e6, 10e6).with_thresholds(&[Some(78.3), Some(90.9)], &[Some(78.7), Some(96.4)]);
-        let moved = rc.moved_thresholds();
-        assert_eq!(moved.len(), 1);
-        assert_eq!(moved[0].0, "CD");
-        assert!((moved[0].1 - 5.5).abs() < 1e-9);
-        assert_eq!(rc.describe_thresholds(), ", CI 78.7 % (+0.4), CD 96.4 % (+5.5)");
-        // A threshold missing from either run is not compared.
-        let rc = RateCheck::new(10e6, 10e6).with_thresholds(&[Some(50.0), None], &[Some(70.0), Some(90.0)]);
-        assert_eq!(rc.moved_thresholds(), [("CI", 20.0)]);
-        assert_eq!(rc.thresholds[1], None);
-    }
 
     #[test]
     fn summary_keys_read_in_their_units() {

@@ -2,7 +2,7 @@
 //! study of a rock over many specimens (docs/study.md). For every seed it runs each test of
 //! the study file (the UCS, the Brazilian, the biaxial series at the laboratory's σ3, the
 //! direct shear at each σn), writes each into `DIR/seed_<n>/<test>/` as `rockdem run` would,
-//! and then the study's tables, figures and report ([`crate::study_tables`]).
+//! and then the study's tables, figures and report ([`rockdem_io::study_tables`]).
 //!
 //! The tests run in parallel, one per worker thread, and each is journalled in
 //! `DIR/journal.jsonl` once its folder is complete, so a killed study loses no finished test
@@ -11,14 +11,16 @@
 //! deterministic and independent of the others, so the outputs do not depend on the thread
 //! count or on how often the study was resumed.
 
+use crate::calibrate;
 use crate::farm::task::{Reply, Task, TestTask};
 use crate::farm::{Backend, drive, longest_first};
 use crate::pool::{JOURNAL, ManyRuns, Stamped, fingerprint};
-use crate::run::Machine;
-use crate::study_file::{self, MaterialSource, StudyFile};
-use crate::test_file::{SpecimenSource, Test, sigma3_dir};
-use crate::{calibrate, calibration_report, outputs, study_tables};
 use anyhow::{Context, bail};
+use rockdem_io::machine::Machine;
+use rockdem_io::study_file::{self, MaterialSource, StudyFile};
+use rockdem_io::study_plan::{Job, jobs};
+use rockdem_io::test_file::{SpecimenSource, Test};
+use rockdem_io::{calibration_report, outputs, study_tables};
 use rockdem_lab::json_lines::JsonLines;
 use rockdem_lab::shape::Shape;
 use std::path::{Path, PathBuf};
@@ -50,43 +52,6 @@ enum Entry {
         #[serde(default)]
         rank: usize,
     },
-}
-
-/// One test of the study: a test of the study file at one seed and condition.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Job {
-    /// Specimen seed.
-    pub seed: u64,
-    /// Which test.
-    pub test: Test,
-    /// σ3 of a biaxial test, σn of a direct shear (Pa).
-    pub condition: Option<f64>,
-    /// Its folder, relative to the output folder.
-    pub dir: PathBuf,
-}
-
-/// The folder of a direct shear at σn: `sigman_0.51MPa`.
-pub fn sigman_dir(sigma_n: f64) -> String {
-    sigma3_dir(sigma_n).replacen("sigma3", "sigman", 1)
-}
-
-/// Every test of the study, seed by seed, in the order of the study file's tests.
-pub fn jobs(study: &StudyFile) -> Vec<Job> {
-    let mut out = Vec::new();
-    for &seed in &study.seeds {
-        for t in &study.tests {
-            for &condition in &t.conditions {
-                let mut dir = PathBuf::from(format!("seed_{seed}")).join(t.file.test.name());
-                match (t.file.test, condition) {
-                    (Test::Biaxial, Some(c)) => dir.push(sigma3_dir(c)),
-                    (Test::DirectShear, Some(c)) => dir.push(sigman_dir(c)),
-                    _ => {}
-                }
-                out.push(Job { seed, test: t.file.test, condition, dir });
-            }
-        }
-    }
-    out
 }
 
 /// The journal key of a job: its folder with `/` separators.
@@ -200,7 +165,7 @@ fn run_pending(
     journal: &mut JsonLines<Entry>,
     total: usize,
 ) -> anyhow::Result<()> {
-    let material = crate::material_file::load(material_path)?;
+    let material = rockdem_io::material_file::load(material_path)?;
     let material_bytes =
         std::fs::read(material_path).with_context(|| format!("cannot read {}", material_path.display()))?;
     // Each test file once, however many seeds and conditions run it.

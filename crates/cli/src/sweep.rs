@@ -3,7 +3,7 @@
 //! (docs/sweep.md). Every test is written into `DIR/point_<i>/seed_<s>/` as `rockdem run`
 //! writes it, farmed over the threads or the MPI ranks ([`crate::farm`]) and journalled once
 //! its folder is complete; then the tables, the figures and the report
-//! ([`crate::sweep_tables`]).
+//! ([`rockdem_io::sweep_tables`]).
 //!
 //! A test that fails (a packing that does not converge at an extreme value, an unstable run)
 //! is journalled as failed with its reason and the sweep goes on: in a campaign of hundreds of
@@ -13,9 +13,10 @@
 use crate::farm::task::{Reply, Task, TestTask};
 use crate::farm::{Backend, drive, longest_first};
 use crate::pool::{ManyRuns, Stamped, fingerprint};
-use crate::sweep_file::{self, SweepFile};
-use crate::{outputs, sweep_tables};
 use anyhow::Context;
+use rockdem_io::sweep_file::{self, SweepFile};
+use rockdem_io::sweep_plan::{Entry, Job, Ran, jobs};
+use rockdem_io::{outputs, sweep_tables};
 use rockdem_lab::json_lines::JsonLines;
 use std::path::{Path, PathBuf};
 
@@ -30,43 +31,6 @@ pub struct SweepArgs {
     pub runs: ManyRuns,
 }
 
-/// Where and how long a test ran, for `timings.csv`.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Ran {
-    /// The host.
-    pub host: String,
-    /// The MPI rank (0 locally).
-    pub rank: usize,
-    /// Wall-clock time (s).
-    pub wall_clock_s: f64,
-}
-
-/// One line of the journal.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub enum Entry {
-    /// The first line: the fingerprint of the input files.
-    Sweep {
-        /// CRC-32 of the inputs.
-        fingerprint: String,
-    },
-    /// A test whose folder is complete.
-    Done {
-        /// Its folder.
-        job: String,
-        /// Where it ran.
-        ran: Ran,
-    },
-    /// A test that could not be run, and why.
-    Failed {
-        /// Its folder.
-        job: String,
-        /// What stopped it.
-        why: String,
-        /// Where it ran.
-        ran: Ran,
-    },
-}
-
 impl Stamped for Entry {
     fn stamp(fingerprint: String) -> Entry {
         Entry::Sweep { fingerprint }
@@ -78,29 +42,6 @@ impl Stamped for Entry {
             _ => None,
         }
     }
-}
-
-/// One test of the sweep.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Job {
-    /// The point's index.
-    pub point: usize,
-    /// The seed.
-    pub seed: u64,
-    /// Its folder relative to the output folder, `point_<i>/seed_<s>`, which is also its key.
-    pub dir: String,
-}
-
-/// Every test of the sweep, point by point.
-pub fn jobs(sweep: &SweepFile) -> Vec<Job> {
-    let width = (sweep.points.len().max(1) - 1).to_string().len();
-    let mut out = Vec::new();
-    for point in 0..sweep.points.len() {
-        for &seed in &sweep.seeds {
-            out.push(Job { point, seed, dir: format!("point_{point:0width$}/seed_{seed}") });
-        }
-    }
-    out
 }
 
 /// Runs the command.

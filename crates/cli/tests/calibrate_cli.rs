@@ -9,7 +9,7 @@ mod tiny_calibration;
 use paths::{examples, scratch};
 use tiny_calibration::tiny;
 
-use rockdem::calibration_file;
+use rockdem_io::calibration_file;
 use rockdem_lab::calibration::driver::envelope_property;
 use rockdem_lab::calibration::target::Property;
 use std::process::{Command, Output};
@@ -121,7 +121,7 @@ fn a_tiny_calibration_writes_its_outputs_and_resumes_to_the_same_result() {
     }
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     let material = out.join("calibrated-material.toml");
-    rockdem::material_file::load(&material).unwrap_or_else(|e| panic!("{e}"));
+    rockdem_io::material_file::load(&material).unwrap_or_else(|e| panic!("{e}"));
 
     // Starting again over the journal is refused; --resume replays it and ends the same.
     let again = run(false);

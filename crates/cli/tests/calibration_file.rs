@@ -3,9 +3,9 @@
 //! what was expected, never with a panic. Nothing here runs a simulation.
 
 use proptest::prelude::*;
-use rockdem::calibration_file::{self, CalibrationFile};
-use rockdem::material_file;
-use rockdem::toml_errors::FileError;
+use rockdem_io::calibration_file::{self, CalibrationFile};
+use rockdem_io::material_file;
+use rockdem_io::toml_errors::FileError;
 use rockdem_lab::calibration::driver::Search;
 use rockdem_lab::calibration::parameter::{Parameter, Ties};
 use rockdem_lab::calibration::target::{Property, Target};

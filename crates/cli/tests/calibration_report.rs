@@ -7,9 +7,9 @@
 mod paths;
 use paths::scratch;
 
-use rockdem::calibration_report::{self, Inputs, MATERIAL_FILE};
-use rockdem::material_file;
-use rockdem::material_writer::{Origin, calibrated_material, quantity_text};
+use rockdem_io::calibration_report::{self, Inputs, MATERIAL_FILE};
+use rockdem_io::material_file;
+use rockdem_io::material_writer::{Origin, calibrated_material, quantity_text};
 use rockdem_lab::calibration::driver::{Budget, Calibrated, Problem, Search, Stop, Varied};
 use rockdem_lab::calibration::journal::EvaluationRecord;
 use rockdem_lab::calibration::parameter::{self, Parameter, Quantity, Ties, apply};

@@ -1,8 +1,8 @@
 //! Material files: the example reads to the expected SI values, and every kind of mistake is
 //! reported with the file, the key, the value and what was expected.
 
-use rockdem::material_file::{self, MaterialFileError};
 use rockdem_engine::contact::flat_joint::ShearBreak;
+use rockdem_io::material_file::{self, MaterialFileError};
 use rockdem_lab::bonding::Spread;
 use rockdem_lab::material::{Bonding, DensityKind, Material, SizeDistribution};
 use std::path::Path;

@@ -10,13 +10,13 @@ mod common;
 use common::R;
 
 use glam::DVec2;
-use rockdem::plots::{
-    CrackSegment, DiscColour, EventMark, Mark, PNG_SIZE, SPECIMEN_WIDTH, THRESHOLDS_SIZE, envelope_plot,
-    shear_curves, specimen_plot, stress_curve, threshold_diagnostics,
-};
 use rockdem_analysis::count_thresholds::{CountOptions, count_thresholds};
 use rockdem_engine::contact::flat_joint::BreakMode;
 use rockdem_engine::{BondBreakEvent, BondKind, StepParams, World};
+use rockdem_io::plots::{
+    CrackSegment, DiscColour, EventMark, Mark, PNG_SIZE, SPECIMEN_WIDTH, THRESHOLDS_SIZE, envelope_plot,
+    shear_curves, specimen_plot, stress_curve, threshold_diagnostics,
+};
 use rockdem_lab::acoustic::tensor::SourceType;
 use rockdem_lab::machines::analysis::{Chosen, Method, Pick};
 use rockdem_lab::machines::record::History;

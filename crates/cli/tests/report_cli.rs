@@ -9,7 +9,7 @@ use paths::{assert_no_temporaries, scratch};
 #[path = "support/tiny_runs.rs"]
 mod tiny_runs;
 
-use rockdem::plots::{PNG_SIZE, SPECIMEN_WIDTH, THRESHOLDS_SIZE};
+use rockdem_io::plots::{PNG_SIZE, SPECIMEN_WIDTH, THRESHOLDS_SIZE};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -121,7 +121,7 @@ fn no_ae(dir: &Path) {
 fn ae_outputs(dir: &Path) {
     let events = std::fs::read_to_string(dir.join("events.csv")).unwrap();
     let mut lines = events.lines();
-    assert_eq!(lines.next().unwrap(), rockdem::events_csv::EVENT_COLUMNS.join(","));
+    assert_eq!(lines.next().unwrap(), rockdem_io::events_csv::EVENT_COLUMNS.join(","));
     let rows = lines.count();
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
@@ -199,5 +199,5 @@ fn a_folder_without_a_summary_names_the_file() {
 
 #[test]
 fn text_is_escaped() {
-    assert_eq!(rockdem::report::escape("<a href=\"x\">&'"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
+    assert_eq!(rockdem_io::report::escape("<a href=\"x\">&'"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
 }

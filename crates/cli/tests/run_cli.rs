@@ -9,7 +9,7 @@ use paths::{assert_no_temporaries, examples, scratch};
 #[path = "support/tiny_runs.rs"]
 mod tiny_runs;
 
-use rockdem::test_file::{self, Loading, SpecimenSource, Test, TestFileError};
+use rockdem_io::test_file::{self, Loading, SpecimenSource, Test, TestFileError};
 use rockdem_lab::acoustic::AcousticSettings;
 use rockdem_lab::shape::Shape;
 use std::process::Command;
@@ -288,7 +288,7 @@ fn a_tiny_direct_shear_test_runs_end_to_end() {
 
     let mut cracks = csv::Reader::from_path(out_dir.join("cracks.csv")).unwrap();
     let header: Vec<&str> = cracks.headers().unwrap().iter().collect();
-    assert_eq!(header, rockdem::outputs::CRACK_COLUMNS);
+    assert_eq!(header, rockdem_io::outputs::CRACK_COLUMNS);
 
     let specimen = rockdem_lab::specimen::Specimen::read(&out_dir.join("final.rds")).unwrap();
     assert_eq!(specimen.report.seed, 3);

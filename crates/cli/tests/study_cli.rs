@@ -266,8 +266,8 @@ fn the_tables_of_known_results_are_exact() {
         .map(|&s3| format!("{},{}\n", s3 * 1e-6, hb.sigma1(s3) * 1e-6))
         .collect();
     std::fs::write(dir.join("triaxial.csv"), format!("sigma3 [MPa],sigma1 [MPa]\n{lab}")).unwrap();
-    let st = rockdem::study_file::load(&file).unwrap();
-    let jobs = rockdem::study::jobs(&st);
+    let st = rockdem_io::study_file::load(&file).unwrap();
+    let jobs = rockdem_io::study_plan::jobs(&st);
     assert_eq!(jobs.len(), 2 * (1 + 1 + 4));
     let out = dir.join("out");
     for j in &jobs {
@@ -290,7 +290,7 @@ fn the_tables_of_known_results_are_exact() {
         std::fs::create_dir_all(&d).unwrap();
         std::fs::write(d.join("summary.json"), serde_json::to_vec(&summary).unwrap()).unwrap();
     }
-    rockdem::study_tables::write(&out, &st, &jobs, &[]).unwrap();
+    rockdem_io::study_tables::write(&out, &st, &jobs, &[]).unwrap();
     let t = json(&out.join("summary.json"))["tables"].clone();
     let row =
         |p: &str| t["properties"].as_array().unwrap().iter().find(|r| r["property"] == p).unwrap().clone();
@@ -344,9 +344,9 @@ fn a_study_of_a_calibration_runs_it_first_and_tests_its_calibrated_material() {
 
 #[test]
 fn the_example_study_is_the_calibrated_rock_at_the_laboratory_conditions() {
-    let st = rockdem::study_file::load(&examples().join("study-synthetic-rock.toml")).unwrap();
+    let st = rockdem_io::study_file::load(&examples().join("study-synthetic-rock.toml")).unwrap();
     assert_eq!(st.seeds, [1, 2, 3, 4, 5]);
-    let rockdem::study_file::MaterialSource::Material(m) = &st.material else { panic!("a material file") };
+    let rockdem_io::study_file::MaterialSource::Material(m) = &st.material else { panic!("a material file") };
     assert!(m.ends_with("materials/synthetic-rock-calibrated.toml"));
     let conditions = |name: &str| {
         st.tests.iter().find(|t| t.file.test.name() == name).map(|t| t.conditions.clone()).unwrap()
@@ -358,5 +358,5 @@ fn the_example_study_is_the_calibrated_rock_at_the_laboratory_conditions() {
     assert_eq!(conditions("direct_shear"), [Some(0.51e6)]);
     assert_eq!(conditions("ucs"), [None]);
     assert_eq!(st.laboratory.properties.ucs, Some(12.4e6));
-    assert_eq!(rockdem::study::jobs(&st).len(), 40);
+    assert_eq!(rockdem_io::study_plan::jobs(&st).len(), 40);
 }

@@ -271,12 +271,13 @@ fn every_sweep_example_reads_to_the_points_it_says() {
         ("sweep-tiny/sweep.toml", 4, 2, "direct_shear"),
         ("sweep-farm/sweep.toml", 4, 2, "direct_shear"),
     ] {
-        let s = rockdem::sweep_file::load(&examples().join(file)).unwrap_or_else(|e| panic!("{file}: {e:#}"));
+        let s =
+            rockdem_io::sweep_file::load(&examples().join(file)).unwrap_or_else(|e| panic!("{file}: {e:#}"));
         assert_eq!((s.points.len(), s.seeds.len(), s.test.name()), (points, seeds, test), "{file}");
-        assert_eq!(rockdem::sweep::jobs(&s).len(), points * seeds);
+        assert_eq!(rockdem_io::sweep_plan::jobs(&s).len(), points * seeds);
     }
     // The example's packing frictions and grain sizes are those its comments describe.
-    let s = rockdem::sweep_file::load(&examples().join("sweep-dst-grain-size.toml")).unwrap();
+    let s = rockdem_io::sweep_file::load(&examples().join("sweep-dst-grain-size.toml")).unwrap();
     let frictions: Vec<f64> = s.points.iter().map(|p| p.material.packing.friction).collect();
     assert_eq!(&frictions[..3], &[0.0, 0.15, 0.3]);
     let sizes: Vec<f64> = s.points.iter().step_by(3).map(|p| p.material.grains.mean_diameter()).collect();

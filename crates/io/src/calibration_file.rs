@@ -11,8 +11,8 @@
 //! space), a starting value outside them, a target it cannot take a relative error to, an
 //! envelope target without the confinements to fit it.
 
-use crate::genesis::parse_shape;
 use crate::material_file;
+use crate::shape::parse_shape;
 use crate::test_file::{
     Keys, Loading, Reader, Test, key_span, read_loading, sigma3_dir, string, unknown_keys,
 };

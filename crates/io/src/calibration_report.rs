@@ -3,6 +3,7 @@
 //! one self-contained page that sets the laboratory values beside the model's the way rock
 //! mechanics papers do, so a calibration can be judged and cited from its folder alone.
 
+use crate::format::sig;
 use crate::material_writer::{self, Origin, quantity_text};
 use crate::report::{STYLE, escape, images};
 use crate::{figures, plots};
@@ -211,11 +212,6 @@ fn parameter_unit(q: Quantity, typical: f64) -> (&'static str, f64) {
         Quantity::Length => ("mm", 1e-3),
         Quantity::Number => ("", 1.0),
     }
-}
-
-/// A number to 4 significant digits.
-fn sig(v: f64) -> String {
-    crate::envelope::sig(v)
 }
 
 /// A mean and its standard deviation as papers write them: the deviation to 2 significant

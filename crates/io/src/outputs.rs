@@ -50,6 +50,11 @@ fn summary_with(
     Ok(summary)
 }
 
+/// A test's summary as [`write`] writes it to `summary.json`, without writing anything.
+pub fn summary(outcome: &Outcome) -> anyhow::Result<serde_json::Value> {
+    summary_with(outcome, &analysis::analyse(outcome))
+}
+
 /// Writes all outputs of a test into `dir` (created if missing), and returns the summary it
 /// wrote to `summary.json`.
 pub fn write(dir: &Path, outcome: &Outcome) -> anyhow::Result<serde_json::Value> {

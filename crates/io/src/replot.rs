@@ -1,7 +1,7 @@
-//! `rockdem plot DIR`: redraws every figure of a finished `rockdem run` from the files in its
-//! folder (`summary.json`, `history.csv`, `cracks.csv`, `final.rds`, `events.csv` in the AE
-//! mode; `envelope.csv` for a biaxial series) and writes `report.html` again, so a user can
-//! restyle without rerunning.
+//! Every figure of a finished test redrawn from the files in its folder (`summary.json`,
+//! `history.csv`, `cracks.csv`, `final.rds`, `events.csv` in the AE mode; `envelope.csv` for
+//! a biaxial series) and its `report.html` written again, so that a user can restyle without
+//! rerunning (`rockdem plot`); and the readers of those files.
 
 use crate::csv_rows::CsvRows;
 use crate::figures::{self, TestFigures};
@@ -16,21 +16,6 @@ use rockdem_lab::machines::record::History;
 use rockdem_lab::specimen::Specimen;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-
-/// Arguments of `rockdem plot`.
-#[derive(clap::Args, Debug)]
-pub struct PlotArgs {
-    /// Output folder of a `rockdem run` (with `history.csv` and `summary.json`, or the
-    /// `envelope.csv` of a biaxial series).
-    pub dir: PathBuf,
-}
-
-/// Runs `rockdem plot`: the figures again, then the report.
-pub fn run(args: &PlotArgs) -> anyhow::Result<()> {
-    let report = plot(&args.dir)?;
-    println!("redrew the figures in {} and wrote {}", args.dir.display(), report.display());
-    Ok(())
-}
 
 /// Redraws the figures of the run in `dir` (and of each test of a series) and rewrites its
 /// report; returns the report's path.

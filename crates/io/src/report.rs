@@ -296,7 +296,7 @@ fn thresholds(html: &mut String, th: &Value) {
                     "<tr><th>{label}</th><td>{}</td><td>{}</td><td>{}</td></tr>",
                     num(&t["stress"], MPA),
                     num(&t["percent_of_peak"], 1.0),
-                    t["abscissa"].as_f64().map_or("—".into(), |v| crate::envelope::sig(v * x.scale))
+                    t["abscissa"].as_f64().map_or("—".into(), |v| crate::format::sig(v * x.scale))
                 );
             }
         }

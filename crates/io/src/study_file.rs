@@ -11,7 +11,7 @@ use crate::calibration_file::{seeds, sub_table};
 use crate::csv_rows::CsvRows;
 use crate::table::Table;
 use crate::test_file::{self, Test, TestFile, string, unknown_keys};
-use crate::thresholds::{self, Thresholds, ThresholdsArgs};
+use crate::thresholds::{self, Request, Thresholds};
 use crate::toml_errors::{FileError, Source, quantity, read_config};
 use crate::units::{self, Kind};
 use anyhow::Context;
@@ -45,7 +45,7 @@ pub struct LabProperties {
 }
 
 /// A laboratory record of one test with a cumulative AE-hit count, analysed as the model's
-/// records are ([`thresholds::compute`]).
+/// records are ([`thresholds::read`]).
 #[derive(Clone, Debug)]
 pub struct LabRecord {
     /// The test it is compared with ([`Test::Ucs`] or [`Test::DirectShear`]).
@@ -234,7 +234,7 @@ fn laboratory(
         };
         let file =
             existing(src, spec.get("file").expect("required"), &format!("{key}.file"), base, "record")?;
-        let args = ThresholdsArgs {
+        let request = Request {
             file: file.clone(),
             count: text("count")?.expect("required"),
             stress: text("stress")?.expect("required"),
@@ -242,9 +242,8 @@ fn laboratory(
             units: text("units")?,
             max_segments: 6,
             seed: None,
-            json: false,
         };
-        let thresholds = thresholds::compute(&args).with_context(|| format!("{}: {key}", src.file))?;
+        let thresholds = thresholds::read(&request).with_context(|| format!("{}: {key}", src.file))?;
         lab.records.push(LabRecord { test, thresholds });
         inputs.push((format!("laboratory-{name}.csv"), file));
     }

@@ -10,8 +10,8 @@
 //! go to `timings.csv` alone.
 
 use crate::report::read_summary;
-use crate::study::Job;
 use crate::study_file::{LabRecord, StudyFile};
+use crate::study_plan::Job;
 use crate::test_file::Test;
 use anyhow::Context;
 use rockdem_analysis::count_thresholds::Threshold;

@@ -8,7 +8,7 @@
 //! All points are built and checked here, before any test runs.
 
 use crate::calibration_file::{seeds, whole};
-use crate::run::Machine;
+use crate::machine::Machine;
 use crate::test_file::{self, Loading, SpecimenSource, Test, TestFile, string, unknown_keys};
 use crate::toml_errors::{FileError, Source, read_config};
 use crate::units::{self, Kind};

@@ -6,8 +6,8 @@
 
 use crate::report::read_summary;
 use crate::study_tables::{Stat, cell, csv_text, reading, stat_cells};
-use crate::sweep::{Entry, Job, Ran};
 use crate::sweep_file::SweepFile;
+use crate::sweep_plan::{Entry, Job, Ran};
 use anyhow::Context;
 use rockdem_lab::atomic::write_atomic;
 use serde_json::Value;

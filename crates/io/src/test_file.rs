@@ -9,7 +9,7 @@
 //! machine's `validate()` has the last word, its complaints mapped back to the keys. Errors
 //! have the same form as material-file errors ([`crate::toml_errors`]).
 
-use crate::genesis::parse_shape;
+use crate::shape::parse_shape;
 use crate::toml_errors::{FileError, Source, quantity, read_config};
 use crate::units::Kind;
 use rockdem_engine::EngineError;

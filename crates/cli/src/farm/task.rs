@@ -3,9 +3,9 @@
 //! the code that runs them, the same in every back end.
 
 use super::Finished;
-use crate::outputs;
-use crate::run::Machine;
 use anyhow::Context;
+use rockdem_io::machine::Machine;
+use rockdem_io::outputs;
 use rockdem_lab::atomic::write_atomic;
 use rockdem_lab::calibration::target::TestId;
 use rockdem_lab::calibration::virtual_lab::{TestResult, VirtualLab};

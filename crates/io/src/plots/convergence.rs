@@ -106,7 +106,7 @@ impl ConvergenceFigure<'_> {
             .y_label_formatter(&|y| {
                 let mantissa = *y / 10f64.powf(y.log10().floor());
                 let labelled = [1.0, 2.0, 5.0, 10.0].iter().any(|m| (mantissa - m).abs() < 1e-6);
-                if labelled { crate::envelope::sig(*y) } else { String::new() }
+                if labelled { crate::format::sig(*y) } else { String::new() }
             })
             .label_style((FONT, 18))
             .axis_desc_style((FONT, 22))
