@@ -12,6 +12,7 @@ implementation behind both), with numpy arrays in and out. See docs/python.md.
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Union
 
@@ -33,6 +34,7 @@ __all__ = [
     "Material",
     "Result",
     "RockdemError",
+    "RockdemWarning",
     "Specimen",
     "calibrate",
     "envelope",
@@ -44,6 +46,11 @@ __all__ = [
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
+
+
+class RockdemWarning(UserWarning):
+    """What ``rockdem run`` prints as ``warning: …``: a genesis that did not settle, a test
+    that was not quasi-static, a Brazilian split off the centre, a failed rate check."""
 
 
 class Result:
@@ -101,9 +108,9 @@ def run(
     without it nothing is written. Returns a :class:`Result`, or a list of them (one per
     σ3) for a biaxial series. ``progress`` is called with a dict per update; Ctrl-C stops
     the run and raises ``KeyboardInterrupt``. Errors raise :class:`RockdemError` with the
-    command line's message.
+    command line's message; its warnings are issued as :class:`RockdemWarning`.
     """
-    raw = _native.run_test(
+    messages, raw = _native.run_test(
         test if isinstance(test, dict) else os.fspath(test),
         None if out is None else os.fspath(out),
         progress,
@@ -111,6 +118,8 @@ def run(
         vtk_every,
         threads,
     )
+    for message in messages:
+        warnings.warn(message, RockdemWarning, stacklevel=2)
     results = [Result(r) for r in raw]
     return results[0] if len(results) == 1 else results
 

@@ -17,6 +17,8 @@ from ._native import (
 
 __version__: str
 
+class RockdemWarning(UserWarning): ...
+
 class Result:
     summary: Dict[str, Any]
     history: Dict[str, Any]

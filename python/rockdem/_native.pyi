@@ -1,7 +1,7 @@
 """Type stubs of rockdem's compiled module."""
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Optional, Union
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -44,7 +44,7 @@ def run_test(
     check_rate: bool = False,
     vtk_every: Optional[int] = None,
     threads: Optional[int] = None,
-) -> List[Dict[str, Any]]: ...
+) -> Tuple[List[str], List[Dict[str, Any]]]: ...
 def thresholds(
     count: npt.ArrayLike,
     stress: npt.ArrayLike,

@@ -56,9 +56,10 @@ impl Observer for Relay {
     }
 }
 
-/// Runs a test file (a path, or a dict of the same keys with the same units) and returns one
-/// dict per test: `summary`, `history`, `cracks`, `events` (AE mode) and `dir`, its output
-/// folder when `out` is given. Called by `rockdem.run`.
+/// Runs a test file (a path, or a dict of the same keys with the same units) and returns the
+/// warnings (genesis's, then the tests', as the command line prints them) and one dict per
+/// test: `summary`, `history`, `cracks`, `events` (AE mode) and `dir`, its output folder when
+/// `out` is given. Called by `rockdem.run`.
 #[pyfunction]
 #[pyo3(signature = (test, out = None, progress = None, check_rate = false, vtk_every = None, threads = None))]
 pub fn run_test<'py>(
@@ -69,8 +70,9 @@ pub fn run_test<'py>(
     check_rate: bool,
     vtk_every: Option<u64>,
     threads: Option<usize>,
-) -> PyResult<Bound<'py, PyList>> {
+) -> PyResult<(Vec<String>, Bound<'py, PyList>)> {
     let prepared = prepare(test)?;
+    let made = matches!(prepared.file.specimen, rockdem_io::test_file::SpecimenSource::Genesis { .. });
     let pool = rockdem::pool::pool(threads).py_err()?.1;
     let options = Options { check_rate, vtk_every };
     let finished = supervise(py, progress, |updates| {
@@ -91,7 +93,9 @@ pub fn run_test<'py>(
         d.set_item("dir", out.as_ref().map(|o| o.join(&job.dir)))?;
         list.append(d)?;
     }
-    Ok(list)
+    let mut warnings = if made { finished.specimen.report.warnings.clone() } else { Vec::new() };
+    warnings.extend(finished.warnings());
+    Ok((warnings, list))
 }
 
 /// The test file read as `rockdem run` reads it: from its path, or from a dict written out as

@@ -5,12 +5,13 @@ import csv
 import json
 import threading
 import time
+import warnings
 
 import numpy as np
 import pytest
 
 import rockdem
-from conftest import cli, tiny_shear, without_timing
+from conftest import MATERIAL, cli, tiny_shear, without_timing
 
 
 @pytest.fixture(scope="module")
@@ -147,3 +148,56 @@ def test_ctrl_c_stops_a_long_run_and_leaves_python_usable(tmp_path):
     (tmp_path / "again").mkdir()
     result = rockdem.run(tiny_shear(tmp_path / "again"))
     assert result.summary["peak_strength_pa"] > 0
+
+
+def test_a_biaxial_series_gives_one_result_per_confinement(tmp_path):
+    test = tmp_path / "biaxial.toml"
+    test.write_text(
+        f'test = "biaxial"\nmaterial = "{MATERIAL.as_posix()}"\nshape = "rectangle:10mmx20mm"\nseed = 3\n'
+        '[loading]\nconfinement = ["0.2 MPa", "1 MPa"]\nstrain_rate = "2 /s"\n[record]\nevery = 20\n'
+    )
+    results = rockdem.run(test, out=tmp_path / "out")
+    assert isinstance(results, list) and len(results) == 2
+    for r, sigma3 in zip(results, (0.2e6, 1e6)):
+        assert r.summary["conditions"]["confinement_pa"] == pytest.approx(sigma3)
+        assert r.dir.parent == tmp_path / "out" and (r.dir / "summary.json").exists()
+    # More confinement, more strength; the series files are written as `rockdem run` writes them.
+    assert results[1].summary["peak_strength_pa"] > results[0].summary["peak_strength_pa"]
+    assert (tmp_path / "out" / "envelope.csv").exists()
+
+
+def test_the_gil_is_released_while_a_test_runs(tmp_path):
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.01)
+
+    other = threading.Thread(target=count)
+    other.start()
+    try:
+        started = time.monotonic()
+        rockdem.run(tiny_shear(tmp_path))
+        ended = time.monotonic()
+    finally:
+        stop.set()
+        other.join()
+    # The other thread kept running through the test: ticks every ~10 ms, not one at the end.
+    during = [t for t in ticks if started < t < ended]
+    assert len(during) > 0.3 * (ended - started) / 0.01
+
+
+def test_warnings_are_the_command_lines(tmp_path):
+    # Too fast and too small: genesis, the quasi-static checks and the rate check all warn.
+    test = tiny_shear(tmp_path)
+    test.write_text(test.read_text().replace("ramp_steps", 'shear_velocity = "1 m/s"\nramp_steps'))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        rockdem.run(test, check_rate=True)
+    ours = [str(w.message) for w in caught if issubclass(w.category, rockdem.RockdemWarning)]
+    done = cli("run", str(test), "--out", str(tmp_path / "cli"), "--quiet", "--check-rate")
+    assert done.returncode == 0, done.stderr
+    theirs = [l.removeprefix("warning: ") for l in done.stderr.splitlines() if l.startswith("warning: ")]
+    assert len(theirs) >= 3 and ours == theirs

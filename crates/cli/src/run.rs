@@ -13,7 +13,7 @@ use clap::Args;
 use rockdem_io::format::round_sig;
 use rockdem_io::shape::describe_shape;
 use rockdem_io::test_file::{Loading, SpecimenSource, Test, TestFile};
-use rockdem_io::test_run::{self, Job, Observer, Options, RATE_CHANGE_LIMIT, Ran, THRESHOLD_MOVE_LIMIT};
+use rockdem_io::test_run::{self, Job, Observer, Options, Ran};
 use rockdem_lab::machines::outcome::{Progress, Summary};
 use rockdem_lab::material::Material;
 use rockdem_lab::specimen::Specimen;
@@ -53,36 +53,8 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let mut terminal = Terminal { args, tf: &tf, display: None };
     let finished = pool.install(|| test_run::run(prepared, Some(&args.out), options, &mut terminal))?;
     print!("{}", result_table(&tf, &finished.jobs, &finished.results));
-    let jobs = &finished.jobs;
-    for (job, ran) in jobs.iter().zip(&finished.results) {
-        let at = job.sigma3.filter(|_| jobs.len() > 1).map(|s| format!(" (σ3 = {} MPa)", mpa(s)));
-        let at = at.unwrap_or_default();
-        for w in &ran.outcome.summary.quasi_static.warnings {
-            eprintln!("warning: {w}{at}");
-        }
-        let c = &ran.outcome.summary.conditions;
-        if let (Some(0.0), Some(along)) = (c.get("central_split"), c.get("split_origin_along_over_r")) {
-            eprintln!(
-                "warning: the split started {along:.2} R from the centre along the loaded diameter, beyond the \
-                 central half: invalid by the ISRM method (its strength is the tensile stress at the centre){at}"
-            );
-        }
-        if let Some(rc) = &ran.rate_check {
-            for (name, moved) in rc.moved_thresholds() {
-                eprintln!(
-                    "warning: at half the loading rate {name} moved by {moved:+.1} points of the peak (limit \
-                     ±{THRESHOLD_MOVE_LIMIT:.0}){at}: the thresholds are not rate-independent; lower the loading rate"
-                );
-            }
-            if !rc.ok() {
-                eprintln!(
-                    "warning: at half the loading rate the peak changed by {:+.1} % (limit ±{:.0} %){at}: the test \
-                     is not rate-independent; lower the loading rate",
-                    100.0 * rc.relative_change,
-                    100.0 * RATE_CHANGE_LIMIT
-                );
-            }
-        }
+    for w in finished.warnings() {
+        eprintln!("warning: {w}");
     }
     println!("outputs: {}", args.out.display());
     Ok(())

@@ -135,6 +135,49 @@ pub struct Finished {
     pub results: Vec<Ran>,
 }
 
+impl Finished {
+    /// What a user must be told about the results, each a sentence: the quasi-static
+    /// checks, a Brazilian split off the centre, and a rate check that failed.
+    pub fn warnings(&self) -> Vec<String> {
+        let jobs = &self.jobs;
+        let mut out = Vec::new();
+        for (job, ran) in jobs.iter().zip(&self.results) {
+            let at = job
+                .sigma3
+                .filter(|_| jobs.len() > 1)
+                .map(|s| format!(" (σ3 = {} MPa)", crate::format::round_sig(s * 1e-6)));
+            let at = at.unwrap_or_default();
+            for w in &ran.outcome.summary.quasi_static.warnings {
+                out.push(format!("{w}{at}"));
+            }
+            let c = &ran.outcome.summary.conditions;
+            if let (Some(0.0), Some(along)) = (c.get("central_split"), c.get("split_origin_along_over_r")) {
+                out.push(format!(
+                    "the split started {along:.2} R from the centre along the loaded diameter, beyond the \
+                     central half: invalid by the ISRM method (its strength is the tensile stress at the centre){at}"
+                ));
+            }
+            if let Some(rc) = &ran.rate_check {
+                for (name, moved) in rc.moved_thresholds() {
+                    out.push(format!(
+                        "at half the loading rate {name} moved by {moved:+.1} points of the peak (limit \
+                         ±{THRESHOLD_MOVE_LIMIT:.0}){at}: the thresholds are not rate-independent; lower the loading rate"
+                    ));
+                }
+                if !rc.ok() {
+                    out.push(format!(
+                        "at half the loading rate the peak changed by {:+.1} % (limit ±{:.0} %){at}: the test \
+                         is not rate-independent; lower the loading rate",
+                        100.0 * rc.relative_change,
+                        100.0 * RATE_CHANGE_LIMIT
+                    ));
+                }
+            }
+        }
+        out
+    }
+}
+
 /// Runs the prepared test file; writes its outputs into `out` when given.
 pub fn run(
     p: Prepared,
