@@ -12,10 +12,7 @@ rockdem found on the count.
 import argparse
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")  # files only: no display needed
-import matplotlib.pyplot as plt
+import matplotlib.pyplot as plt  # without a display, matplotlib draws to files only
 
 import rockdem
 
@@ -38,35 +35,42 @@ def main():
 
     result = rockdem.run(args.test, out=args.out, progress=progress)
     print()
-    h = result.history
-    d_mm = h["shear_displacement_m"] * 1e3
-
-    fig, stress_axis = plt.subplots(figsize=(7, 4.5))
-    stress_axis.plot(d_mm, h["shear_stress_pa"] / 1e6, color="black", label="shear stress")
-    stress_axis.set_xlabel("shear displacement (mm)")
-    stress_axis.set_ylabel("shear stress (MPa)")
-    cracks_axis = stress_axis.twinx()
-    cracks_axis.plot(d_mm, h["cracks_tension"], color="tab:blue", label="tension cracks")
-    cracks_axis.plot(d_mm, h["cracks_shear"], color="tab:red", label="shear cracks")
-    cracks_axis.set_ylabel("cumulative cracks")
-
-    chosen = (result.summary.get("thresholds") or {}).get("chosen") or {}
-    for name, style in (("ci", ":"), ("cd", "--")):
-        t = chosen.get(name)
-        if t and t.get("stress") is not None:
-            stress_axis.axhline(t["stress"] / 1e6, color="grey", linestyle=style,
-                                label=f"{name.upper()} {t['percent_of_peak']:.0f} % of peak")
-
-    lines = stress_axis.get_legend_handles_labels()
-    more = cracks_axis.get_legend_handles_labels()
-    stress_axis.legend(lines[0] + more[0], lines[1] + more[1], loc="center right", fontsize=8)
-    peak = result.summary["peak_strength_pa"] / 1e6
-    sigma_n = result.summary["conditions"]["normal_stress_pa"] / 1e6
-    stress_axis.set_title(f"direct shear at σn = {sigma_n:.2f} MPa: peak {peak:.2f} MPa")
-    fig.tight_layout()
     figure = args.out / "stress-and-cracks.png"
-    fig.savefig(figure, dpi=150)
+    draw(result.summary, result.history, figure)
+    peak = result.summary["peak_strength_pa"] / 1e6
     print(f"peak {peak:.3f} MPa, {result.summary['cracks']['total']} cracks; figure: {figure}")
+
+
+def draw(summary, h, figure):
+    """Shear stress and cracks against displacement: up to the peak (where CI and CD are) and
+    the whole test, with CI and CD as the stresses rockdem found."""
+    chosen = (summary.get("thresholds") or {}).get("chosen") or {}
+    d_mm = h["shear_displacement_m"] * 1e3
+    at_peak = d_mm[h["shear_stress_pa"].argmax()]
+    fig, panels = plt.subplots(1, 2, figsize=(12, 4.5))
+    legend = []
+    for ax, end, title in zip(panels, (3 * at_peak, d_mm[-1]), ("up to 3 × the peak's displacement", "the whole test")):
+        keep = d_mm <= end
+        cracks = ax.twinx()
+        ax.plot(d_mm[keep], h["shear_stress_pa"][keep] / 1e6, color="black", label="shear stress")
+        cracks.plot(d_mm[keep], h["cracks_tension"][keep], color="tab:blue", label="tension cracks")
+        cracks.plot(d_mm[keep], h["cracks_shear"][keep], color="tab:red", label="shear cracks")
+        for name, style in (("ci", ":"), ("cd", "--")):
+            t = chosen.get(name)
+            if t and t.get("stress") is not None:
+                ax.axhline(t["stress"] / 1e6, color="grey", linestyle=style,
+                           label=f"{name.upper()} {t['percent_of_peak']:.0f} % of peak")
+        ax.set_xlabel("shear displacement (mm)")
+        ax.set_ylabel("shear stress (MPa)")
+        cracks.set_ylabel("cumulative cracks")
+        ax.set_title(title)
+        legend = [a + b for a, b in zip(ax.get_legend_handles_labels(), cracks.get_legend_handles_labels())]
+    panels[0].legend(*legend, loc="center right", fontsize=8)
+    sigma_n = summary["conditions"]["normal_stress_pa"] / 1e6
+    peak = summary["peak_strength_pa"] / 1e6
+    fig.suptitle(f"direct shear at σn = {sigma_n:.2f} MPa: peak {peak:.2f} MPa")
+    fig.tight_layout()
+    fig.savefig(figure, dpi=150)
 
 
 if __name__ == "__main__":
