@@ -96,6 +96,12 @@ impl Specimen {
         Ok(pythonize::pythonize(py, &self.inner.report)?)
     }
 
+    /// Reads a specimen file (`.rds`), as `load_specimen`.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Specimen> {
+        load_specimen(path)
+    }
+
     /// Writes the specimen file (`.rds`), atomically.
     fn save(&self, path: PathBuf) -> PyResult<()> {
         self.inner.write(&path).py_err()

@@ -97,3 +97,4 @@ def test_a_saved_specimen_reads_back_bit_for_bit(disc, tmp_path):
     assert np.array_equal(back.radii, disc.radii)
     assert np.array_equal(back.bonds, disc.bonds)
     assert back.report == disc.report
+    assert np.array_equal(rockdem.Specimen.load(path).positions, disc.positions)
