@@ -184,9 +184,10 @@ def test_the_gil_is_released_while_a_test_runs(tmp_path):
     finally:
         stop.set()
         other.join()
-    # The other thread kept running through the test: ticks every ~10 ms, not one at the end.
+    # The other thread kept running through the test. Had the GIL been held it could not
+    # have ticked at all until the end; a loaded machine may stretch each 10 ms sleep.
     during = [t for t in ticks if started < t < ended]
-    assert len(during) > 0.3 * (ended - started) / 0.01
+    assert len(during) >= max(5, 0.1 * (ended - started) / 0.01)
 
 
 def test_warnings_are_the_command_lines(tmp_path):
