@@ -66,6 +66,11 @@ struct BenchResult {
     packing_s: f64,
     stepping_s: f64,
     particle_steps_per_second: f64,
+    /// The process's resident memory once the scene has stepped (bytes), where the platform
+    /// tells: grains, contacts, bonds and the cell lists, plus the process's own few MB.
+    resident_bytes: Option<u64>,
+    /// `resident_bytes` per grain: the memory layout's cost, meaningful at large counts.
+    resident_bytes_per_grain: Option<f64>,
 }
 
 /// Runs the benchmark and prints its figure.
@@ -93,6 +98,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         world.run(args.steps).context("stepping the benchmark scene")?;
         let stepping_s = t1.elapsed().as_secs_f64();
         let bond_breaks = world.take_events().len();
+        let resident_bytes = memory_stats::memory_stats().map(|m| m.physical_mem as u64);
         Ok(BenchResult {
             law: args.law,
             particles: world.particles.len(),
@@ -107,6 +113,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             packing_s,
             stepping_s,
             particle_steps_per_second: world.particles.len() as f64 * args.steps as f64 / stepping_s,
+            resident_bytes,
+            resident_bytes_per_grain: resident_bytes.map(|b| b as f64 / world.particles.len() as f64),
         })
     })?;
     if args.json {

@@ -34,3 +34,25 @@ fn bad_flags_give_a_clear_error_not_a_panic() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+#[test]
+fn the_resident_memory_grows_by_what_a_grain_and_its_contacts_hold() {
+    let resident = |n: &str| -> (f64, f64) {
+        let out = rockdem(&["bench", "--particles", n, "--steps", "20", "--threads", "1", "--json"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let bytes = v["resident_bytes"].as_f64().expect("the platform reports the resident memory");
+        assert!(
+            (v["resident_bytes_per_grain"].as_f64().unwrap() * v["particles"].as_f64().unwrap() - bytes)
+                .abs()
+                < 1.0
+        );
+        (v["particles"].as_f64().unwrap(), bytes)
+    };
+    let (n1, b1) = resident("500");
+    let (n2, b2) = resident("8000");
+    // Each grain holds at least its position, velocity, spin, rotation, radius, masses and
+    // force (over 100 bytes), and with its few flat joints well under 5 kB.
+    let per_grain = (b2 - b1) / (n2 - n1);
+    assert!((100.0..5000.0).contains(&per_grain), "{per_grain} bytes per grain");
+}
