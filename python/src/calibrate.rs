@@ -18,18 +18,14 @@ pub fn calibrate<'py>(
     threads: Option<usize>,
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let runs = ManyRuns { out: out.clone(), resume, threads, quiet: true };
+    let runs = ManyRuns { out, resume, threads, quiet: true };
     let summary = supervise(py, progress, |updates| {
         let mut observe = |r: &rockdem_lab::calibration::journal::EvaluationRecord| {
             if let Ok(v) = serde_json::to_value(r) {
                 updates.send(v);
             }
         };
-        rockdem::calibrate::calibrate_file(&path, &runs, &mut observe)?;
-        let file = out.join("summary.json");
-        let text =
-            std::fs::read(&file).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", file.display()))?;
-        Ok(serde_json::from_slice::<serde_json::Value>(&text)?)
+        Ok(rockdem::calibrate::calibrate_file(&path, &runs, &mut observe)?.summary)
     })?;
     Ok(pythonize::pythonize(py, &summary)?)
 }

@@ -60,6 +60,8 @@ pub struct Done {
     pub calibrated: Calibrated,
     /// Its error against each target.
     pub accuracy: Accuracy,
+    /// `summary.json`, as written.
+    pub summary: serde_json::Value,
 }
 
 /// Calibrates `file` into `args.out` (journal, calibrated material, summary.json, report.html),
@@ -94,7 +96,7 @@ pub fn calibrate_file(
     )?;
     let calibration_text =
         std::fs::read_to_string(&cf.path).with_context(|| format!("cannot read {}", cf.path.display()))?;
-    calibration_report::write(
+    let summary = calibration_report::write(
         &args.out,
         &Inputs {
             calibration_file: &cf.path,
@@ -106,7 +108,7 @@ pub fn calibrate_file(
         },
     )?;
     let accuracy = Accuracy::of(&cf.problem.targets, &calibrated.best);
-    Ok(Done { calibrated, accuracy })
+    Ok(Done { calibrated, accuracy, summary })
 }
 
 /// One line per evaluation: its number, stage, RMS relative error and elapsed time, or why

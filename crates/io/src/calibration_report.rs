@@ -152,8 +152,9 @@ pub fn material_file(
 /// Writes the outputs of a calibration into `dir` (created if needed), each atomically:
 /// [`MATERIAL_FILE`], `summary.json`, `convergence.png`/`.svg`, `envelope.png`/`.svg` when
 /// the targets give at least two peaks (a stale envelope from an earlier calibration in
-/// `dir` is removed otherwise), and `report.html`, last, as it embeds the figures.
-pub fn write(dir: &Path, inputs: &Inputs) -> anyhow::Result<()> {
+/// `dir` is removed otherwise), and `report.html`, last, as it embeds the figures. Returns
+/// the summary it wrote.
+pub fn write(dir: &Path, inputs: &Inputs) -> anyhow::Result<serde_json::Value> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let put = |name: &str, bytes: &[u8]| {
         let path = dir.join(name);
@@ -183,7 +184,8 @@ pub fn write(dir: &Path, inputs: &Inputs) -> anyhow::Result<()> {
         }
     }
     let html = page(dir, inputs, &accuracy, &peaks)?;
-    put("report.html", html.as_bytes())
+    put("report.html", html.as_bytes())?;
+    serde_json::to_value(&summary).context("the calibration summary")
 }
 
 // --- Units -----------------------------------------------------------------------------------

@@ -33,12 +33,6 @@ pub struct Envelopes {
     pub equivalent: Option<(EquivalentMc, bool)>,
 }
 
-/// SI value of one `--units`, checked to be a pressure.
-fn default_scale(units: Option<&str>) -> anyhow::Result<f64> {
-    let Some(u) = units else { return Ok(1.0) };
-    units::parse(&format!("1 {u}"), Kind::Pressure).map_err(|e| anyhow!("--units {u}: {}", e.expectation()))
-}
-
 /// Reads columns `sigma3` and `sigma1` of `file` (a bare name in `units`, else Pa) and fits
 /// the envelopes, up to `sigma3_max` (with a unit; a bare number in `units`); also returns the
 /// warnings.
@@ -49,7 +43,7 @@ pub fn read(
     units: Option<&str>,
     sigma3_max: Option<&str>,
 ) -> anyhow::Result<(Envelopes, Vec<String>)> {
-    let scale = default_scale(units)?;
+    let scale = crate::table::pressure_units(units)?;
     let sigma3_max = sigma3_max.map(|text| parse_sigma3_max(text, scale, units)).transpose()?;
     let table = Table::read(file)?;
     let sigma3 = table.column(sigma3, Kind::Pressure, units)?;

@@ -11,7 +11,7 @@
 //! [`Material::validate`] has the last word, its parameter names mapped back to TOML keys.
 
 pub use crate::toml_errors::ErrorDetails;
-use crate::toml_errors::{FileError, Source};
+use crate::toml_errors::{FileError, Source, read_config};
 use crate::units::{self, Kind, UnitError};
 use rockdem_engine::contact::flat_joint::ShearBreak;
 use rockdem_engine::{EngineError, FlatJointProps, LinearProps, ParallelBondProps};
@@ -29,13 +29,15 @@ pub type MaterialFileError = FileError;
 
 /// Reads the material file at `path`.
 pub fn load(path: &Path) -> Result<Material, MaterialFileError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        let cx = Source { text: "", file: &file };
-        cx.error(None, None, None, format!("cannot read the material file: {e}"))
-    })?;
+    load_with_text(path).map(|(material, _)| material)
+}
+
+/// Reads the material file at `path`, and returns its text too, for a copy of the file
+/// without a second read.
+pub fn load_with_text(path: &Path) -> Result<(Material, String), MaterialFileError> {
+    let f = read_config(path, "material file")?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    parse(&text, &file, &stem)
+    Ok((parse(&f.text, &f.name, &stem)?, f.text))
 }
 
 /// Reads a material from TOML `text`; `file` names it in errors and `default_name` is the

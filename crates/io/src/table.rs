@@ -347,6 +347,14 @@ impl Table {
     }
 }
 
+/// SI value of one of the `--units` that stress columns without a `[unit]` are read in (1,
+/// Pa, without it), checked to be a pressure.
+pub fn pressure_units(units: Option<&str>) -> anyhow::Result<f64> {
+    let Some(u) = units else { return Ok(1.0) };
+    units::parse(&format!("1 {u}"), Kind::Pressure)
+        .map_err(|e| anyhow::anyhow!("--units {u}: {}", e.expectation()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

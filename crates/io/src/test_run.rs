@@ -7,6 +7,7 @@
 
 use crate::machine::Machine;
 use crate::test_file::{Loading, SpecimenSource, TestFile, sigma3_dir};
+use crate::toml_errors::read_config;
 use crate::{material_file, outputs, vtk};
 use anyhow::{Context, bail};
 use rockdem_lab::atomic::write_atomic;
@@ -100,25 +101,26 @@ pub struct Prepared {
 
 /// Reads the test file at `path` and its material file.
 pub fn prepare(path: &Path) -> anyhow::Result<Prepared> {
-    let file = crate::test_file::load(path)?;
-    let text = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    with_material(path.display().to_string(), file, text)
+    let f = read_config(path, "test file")?;
+    let file = crate::test_file::parse(&f.text, &f.name, &f.base)?;
+    with_material(f.name, file, f.text)
 }
 
 /// Reads a test file from `text`, named `name` in messages, its paths relative to `base`.
 pub fn prepare_text(text: &str, name: &str, base: &Path) -> anyhow::Result<Prepared> {
     let file = crate::test_file::parse(text, name, base)?;
-    with_material(name.to_string(), file, text.as_bytes().to_vec())
+    with_material(name.to_string(), file, text.to_string())
 }
 
-fn with_material(name: String, file: TestFile, text: Vec<u8>) -> anyhow::Result<Prepared> {
-    let mut inputs = vec![("test.toml".to_string(), text)];
+/// The prepared run of `file` (whose text is `text`), with its material read once, for
+/// genesis and for the copies in `inputs/`.
+fn with_material(name: String, file: TestFile, text: String) -> anyhow::Result<Prepared> {
+    let mut inputs = vec![("test.toml".to_string(), text.into_bytes())];
     let material = match &file.specimen {
         SpecimenSource::Genesis { material, .. } => {
-            let bytes =
-                std::fs::read(material).with_context(|| format!("cannot read {}", material.display()))?;
-            inputs.push(("material.toml".to_string(), bytes));
-            Some(material_file::load(material)?)
+            let (material, text) = material_file::load_with_text(material)?;
+            inputs.push(("material.toml".to_string(), text.into_bytes()));
+            Some(material)
         }
         SpecimenSource::File(_) => None,
     };

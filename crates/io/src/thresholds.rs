@@ -15,7 +15,7 @@
 
 use crate::format::sig;
 use crate::table::{self, Column, Table, TableError, UnitSource};
-use crate::units::{self, Kind};
+use crate::units::Kind;
 use anyhow::anyhow;
 use rockdem_analysis::count_thresholds::{self, AnalysisError, CountOptions, CountThresholds};
 use serde_json::{Value, json};
@@ -139,10 +139,7 @@ pub struct Request {
 
 /// Reads the file and finds the thresholds.
 pub fn read(req: &Request) -> anyhow::Result<Thresholds> {
-    if let Some(u) = &req.units {
-        units::parse(&format!("1 {u}"), Kind::Pressure)
-            .map_err(|e| anyhow!("--units {u}: {}", e.expectation()))?;
-    }
+    table::pressure_units(req.units.as_deref())?;
     let table = Table::read(&req.file)?;
     let count = table.column(&req.count, Kind::Dimensionless, None)?;
     let stress = table.column(&req.stress, Kind::Pressure, req.units.as_deref())?;
