@@ -28,6 +28,11 @@ fn damp(f: f64, v: f64, alpha: f64) -> f64 {
     if v == 0.0 { 0.0 } else { -alpha * f.abs() * v.signum() }
 }
 
+/// Discs per parallel task: large enough that the task's overhead vanishes (a 400-disc model
+/// stepped 4 × slower on 2 threads when split finer), small enough that two threads share the
+/// work evenly at 10,000 discs.
+const BLOCK: usize = 1024;
+
 /// Sums forces on every disc from its contacts (in adjacency order, so the sum is the same
 /// for any thread count), then integrates velocity, position and rotation.
 pub(crate) fn advance(
@@ -37,7 +42,6 @@ pub(crate) fn advance(
     anchor: &[DVec2],
     ctx: &MotionContext,
 ) -> Motion {
-    let dt = ctx.dt;
     let Particles {
         pos,
         vel,
@@ -55,50 +59,19 @@ pub(crate) fn advance(
         damping_frame,
         ..
     } = p;
-    pos.par_iter_mut()
-        .zip(vel.par_iter_mut())
-        .zip(rot.par_iter_mut())
-        .zip(spin.par_iter_mut())
-        .zip(force.par_iter_mut())
-        .zip(moment.par_iter_mut())
-        .zip(disp.par_iter_mut())
-        .with_min_len(crate::MIN_PAR_LEN)
+    let fixed =
+        Fixed { radius, mass, inertial_mass, inertial_inertia, fixity, applied, damping_frame, anchor };
+    pos.par_chunks_mut(BLOCK)
+        .zip(vel.par_chunks_mut(BLOCK))
+        .zip(rot.par_chunks_mut(BLOCK))
+        .zip(spin.par_chunks_mut(BLOCK))
+        .zip(force.par_chunks_mut(BLOCK))
+        .zip(moment.par_chunks_mut(BLOCK))
+        .zip(disp.par_chunks_mut(BLOCK))
         .enumerate()
-        .map(|(i, ((((((x, v), th), w), f_out), m_out), d))| {
-            let mut f = mass[i] * ctx.gravity + applied.get(i).copied().unwrap_or(DVec2::ZERO);
-            let mut m = 0.0;
-            for &e in adj.of(i) {
-                let c = &loads[(e >> 1) as usize];
-                if e & 1 == 0 {
-                    f -= c.force;
-                    m += c.moment1;
-                } else {
-                    f += c.force;
-                    m += c.moment2;
-                }
-            }
-            *f_out = f;
-            *m_out = m;
-            let fix = fixity[i];
-            let (im, ii) = (inertial_mass[i], inertial_inertia[i]);
-            // v − 0 is v exactly: without a frame the damping is unchanged bit for bit.
-            let u = damping_frame.get(i).copied().unwrap_or(DVec2::ZERO);
-            if !fix.vx {
-                v.x += (f.x + damp(f.x, v.x - u.x, ctx.damping)) / im * dt;
-            }
-            if !fix.vy {
-                v.y += (f.y + damp(f.y, v.y - u.y, ctx.damping)) / im * dt;
-            }
-            if !fix.spin {
-                *w += (m + damp(m, *w, ctx.damping)) / ii * dt;
-            }
-            let step = *v * dt;
-            *x += step;
-            *d += step;
-            *th += *w * dt;
-            let finite = x.is_finite() && v.is_finite() && w.is_finite();
-            let bad = (!finite || step.length_squared() > 0.25 * radius[i] * radius[i]).then_some(i);
-            Motion { max_drift2: (*x - anchor[i]).length_squared(), bad }
+        .map(|(b, ((((((x, v), th), w), f), m), d))| {
+            let block = Block { x, v, th, w, f, m, d };
+            block.advance(b * BLOCK, &fixed, loads, adj, ctx)
         })
         .reduce(
             || Motion { max_drift2: 0.0, bad: None },
@@ -110,4 +83,100 @@ pub(crate) fn advance(
                 },
             },
         )
+}
+
+/// The disc data a motion update reads only.
+struct Fixed<'a> {
+    radius: &'a [f64],
+    mass: &'a [f64],
+    inertial_mass: &'a [f64],
+    inertial_inertia: &'a [f64],
+    fixity: &'a [crate::Fixity],
+    applied: &'a [DVec2],
+    damping_frame: &'a [DVec2],
+    anchor: &'a [DVec2],
+}
+
+/// One block of consecutive discs' integrated state.
+struct Block<'a> {
+    x: &'a mut [DVec2],
+    v: &'a mut [DVec2],
+    th: &'a mut [f64],
+    w: &'a mut [f64],
+    f: &'a mut [DVec2],
+    m: &'a mut [f64],
+    d: &'a mut [DVec2],
+}
+
+impl Block<'_> {
+    /// Advances the block's discs, the first of which is disc `first`.
+    #[inline(always)]
+    fn advance(
+        self,
+        first: usize,
+        s: &Fixed,
+        loads: &[Load],
+        adj: &Adjacency,
+        ctx: &MotionContext,
+    ) -> Motion {
+        let (dt, alpha) = (ctx.dt, ctx.damping);
+        // m·0 + 0 is +0 for any mass and either zero's sign, which the sum starts from too.
+        let body = ctx.gravity != DVec2::ZERO || !s.applied.is_empty();
+        // Two loops: the gather's chain of additions and the integration's divisions overlap
+        // across discs when each loop is short.
+        for k in 0..self.x.len() {
+            let i = first + k;
+            let mut f = if body {
+                s.mass[i] * ctx.gravity + s.applied.get(i).copied().unwrap_or(DVec2::ZERO)
+            } else {
+                DVec2::ZERO
+            };
+            let mut m = 0.0;
+            for &e in adj.of(i) {
+                // Branch-free: a disc's sides alternate unpredictably. `f + (−1)·F` is
+                // `f − F` exactly, so the sum is the same bit for bit.
+                let c = &loads[(e >> 1) as usize];
+                let side = (e & 1) as usize;
+                f += [-1.0, 1.0][side] * c.force;
+                m += [c.moment1, c.moment2][side];
+            }
+            self.f[k] = f;
+            self.m[k] = m;
+        }
+        let mut out = Motion { max_drift2: 0.0, bad: None };
+        for k in 0..self.x.len() {
+            let i = first + k;
+            let (f, m) = (self.f[k], self.m[k]);
+            let fix = s.fixity[i];
+            let (im, ii) = (s.inertial_mass[i], s.inertial_inertia[i]);
+            // v − 0 is v exactly: without a frame the damping is unchanged bit for bit.
+            let u = s.damping_frame.get(i).copied().unwrap_or(DVec2::ZERO);
+            // Locals, stored once: storing v.x and v.y apart and loading v whole stalls the
+            // store forwarding.
+            let mut v = self.v[k];
+            if !fix.vx {
+                v.x += (f.x + damp(f.x, v.x - u.x, alpha)) / im * dt;
+            }
+            if !fix.vy {
+                v.y += (f.y + damp(f.y, v.y - u.y, alpha)) / im * dt;
+            }
+            let mut w = self.w[k];
+            if !fix.spin {
+                w += (m + damp(m, w, alpha)) / ii * dt;
+            }
+            let step = v * dt;
+            let x = self.x[k] + step;
+            self.x[k] = x;
+            self.v[k] = v;
+            self.w[k] = w;
+            self.d[k] += step;
+            self.th[k] += w * dt;
+            let finite = x.is_finite() && v.is_finite() && w.is_finite();
+            if out.bad.is_none() && (!finite || step.length_squared() > 0.25 * s.radius[i] * s.radius[i]) {
+                out.bad = Some(i);
+            }
+            out.max_drift2 = out.max_drift2.max((x - s.anchor[i]).length_squared());
+        }
+        out
+    }
 }
