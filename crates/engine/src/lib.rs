@@ -19,10 +19,6 @@ pub mod timestep;
 pub mod walls;
 pub mod world;
 
-/// Fewest items a parallel loop hands to one task: below it, scheduling costs more than the
-/// work (measured: a 400-disc model stepped 4× slower on 2 threads without it).
-const MIN_PAR_LEN: usize = 512;
-
 pub use contact::{
     Bonded, Contact, FlatJoint, FlatJointProps, Law, Linear, LinearProps, ParallelBond, ParallelBondProps,
 };

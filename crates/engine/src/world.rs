@@ -13,6 +13,9 @@ use crate::walls::Wall;
 use glam::DVec2;
 use rayon::prelude::*;
 
+/// Contacts per parallel task of the force evaluation (see `integrate::BLOCK`).
+const CONTACT_BLOCK: usize = 2048;
+
 /// A saved model: what [`World::state`] returns and [`World::from_state`] takes.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WorldState {
@@ -341,21 +344,19 @@ impl World {
             time: self.time + dt,
         };
         let (p, walls) = (&self.particles, &self.walls);
-        // Folds keep contact order within a task and reduce concatenates tasks in order, so
-        // the events come out in contact order whatever the thread count.
-        let mut events = self
+        // Blocks of consecutive contacts, their events concatenated in block order: the events
+        // come out in contact order whatever the thread count.
+        let blocks: Vec<Vec<BondBreakEvent>> = self
             .contacts
-            .par_iter_mut()
-            .zip(self.loads.par_iter_mut())
-            .with_min_len(crate::MIN_PAR_LEN)
-            .fold(Vec::new, |mut ev, (c, l)| {
-                contact::evaluate(c, l, p, walls, ctx, &mut ev);
+            .par_chunks_mut(CONTACT_BLOCK)
+            .zip(self.loads.par_chunks_mut(CONTACT_BLOCK))
+            .map(|(cs, ls)| {
+                let mut ev = Vec::new();
+                contact::evaluate(cs, ls, p, walls, ctx, &mut ev);
                 ev
             })
-            .reduce(Vec::new, |mut a, mut b| {
-                a.append(&mut b);
-                a
-            });
+            .collect();
+        let mut events: Vec<BondBreakEvent> = blocks.into_iter().flatten().collect();
         self.events.append(&mut events);
         for w in self.walls.iter_mut() {
             w.force = DVec2::ZERO;

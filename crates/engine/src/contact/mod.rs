@@ -253,21 +253,83 @@ fn linear_force(l: &Linear, vn: f64, vs: f64, m_eff: impl Fn() -> f64, viscous: 
     (fn_, fs)
 }
 
-/// Evaluates the force and moments of one contact for the current state, updating its law;
-/// bonds that break are appended to `events`.
-#[inline]
+/// Contacts whose kinematics are computed together before their laws run. The kinematics of
+/// one contact are a long chain of dependent operations (a square root, a division, then the
+/// velocities); computed in a tight loop of their own, the processor overlaps several contacts'
+/// chains, which it cannot do across a whole law update. 64 keep the buffer in L1.
+const BATCH: usize = 64;
+
+/// The relative motion of a contact's two pieces at the current state.
+#[derive(Clone, Copy, Debug)]
+struct Kinematics {
+    frame: Frame,
+    /// Relative velocity of piece 2's contact point along n̂ and t̂ (m/s).
+    vn: f64,
+    vs: f64,
+    /// Spin of piece 2 minus spin of piece 1 (rad/s).
+    dspin: f64,
+}
+
+impl Kinematics {
+    const ZERO: Kinematics = Kinematics {
+        frame: Frame { normal: DVec2::ZERO, gap: 0.0, point: DVec2::ZERO },
+        vn: 0.0,
+        vs: 0.0,
+        dspin: 0.0,
+    };
+
+    #[inline(always)]
+    fn of(c: &Contact, p: &Particles, walls: &[Wall]) -> Kinematics {
+        let i = c.i as usize;
+        let f = frame(c, p, walls);
+        let t = f.tangent();
+        let x1 = p.pos[i];
+        let v1 = p.vel[i] + p.spin[i] * (f.point - x1).perp();
+        let (v2, w2) = if c.is_wall() {
+            (walls[c.j as usize].velocity, 0.0)
+        } else {
+            let j = c.j as usize;
+            (p.vel[j] + p.spin[j] * (f.point - p.pos[j]).perp(), p.spin[j])
+        };
+        let vrel = v2 - v1;
+        Kinematics { frame: f, vn: vrel.dot(f.normal), vs: vrel.dot(t), dspin: w2 - p.spin[i] }
+    }
+}
+
+/// Evaluates the forces and moments of consecutive contacts for the current state, updating
+/// their laws; bonds that break are appended to `events` in contact order.
 pub(crate) fn evaluate(
-    c: &mut Contact,
-    load: &mut Load,
+    contacts: &mut [Contact],
+    loads: &mut [Load],
     p: &Particles,
     walls: &[Wall],
     ctx: ForceContext,
     events: &mut Vec<BondBreakEvent>,
 ) {
-    let i = c.i as usize;
-    let f = frame(c, p, walls);
-    // An open linear contact carries nothing and needs no kinematics: most listed pairs
-    // that are not touching take this exit.
+    let mut kin = [Kinematics::ZERO; BATCH];
+    for (cs, ls) in contacts.chunks_mut(BATCH).zip(loads.chunks_mut(BATCH)) {
+        for (k, c) in kin.iter_mut().zip(cs.iter()) {
+            *k = Kinematics::of(c, p, walls);
+        }
+        for ((c, l), k) in cs.iter_mut().zip(ls).zip(&kin) {
+            respond(c, l, k, p, ctx, events);
+        }
+    }
+}
+
+/// Updates one contact's law for its kinematics and sets its load.
+#[inline(always)]
+fn respond(
+    c: &mut Contact,
+    load: &mut Load,
+    k: &Kinematics,
+    p: &Particles,
+    ctx: ForceContext,
+    events: &mut Vec<BondBreakEvent>,
+) {
+    let f = k.frame;
+    // An open linear contact carries nothing: most listed pairs that are not touching take
+    // this exit.
     if let Law::Linear(l) = &mut c.law
         && f.gap >= l.ref_gap
     {
@@ -275,20 +337,12 @@ pub(crate) fn evaluate(
         *load = Load::default();
         return;
     }
+    let i = c.i as usize;
     let t = f.tangent();
     let x1 = p.pos[i];
-    let v1 = p.vel[i] + p.spin[i] * (f.point - x1).perp();
     let is_wall = c.is_wall();
-    let (v2, x2, w2) = if is_wall {
-        (walls[c.j as usize].velocity, f.point, 0.0)
-    } else {
-        let j = c.j as usize;
-        let x2 = p.pos[j];
-        (p.vel[j] + p.spin[j] * (f.point - x2).perp(), x2, p.spin[j])
-    };
-    let vrel = v2 - v1;
-    let vn = vrel.dot(f.normal);
-    let vs = vrel.dot(t);
+    let x2 = if is_wall { f.point } else { p.pos[c.j as usize] };
+    let (vn, vs) = (k.vn, k.vs);
     let m_eff = || {
         if is_wall {
             p.mass[i]
@@ -323,7 +377,7 @@ pub(crate) fn evaluate(
         }
         Law::FlatJoint(fj) => {
             let mut breaks = Vec::new();
-            let jf = fj.update(vn * ctx.dt, vs * ctx.dt, (w2 - p.spin[i]) * ctx.dt, &mut breaks);
+            let jf = fj.update(vn * ctx.dt, vs * ctx.dt, k.dspin * ctx.dt, &mut breaks);
             for b in breaks {
                 let at = f.point + b.offset * t;
                 events.push(event(
@@ -341,7 +395,7 @@ pub(crate) fn evaluate(
         }
         Law::ParallelBond(b) => {
             b.linear.update(f.gap, vs * ctx.dt);
-            if let Some(br) = b.bond.update(vn * ctx.dt, vs * ctx.dt, (w2 - p.spin[i]) * ctx.dt) {
+            if let Some(br) = b.bond.update(vn * ctx.dt, vs * ctx.dt, k.dspin * ctx.dt) {
                 events.push(event(
                     BondKind::ParallelBond,
                     0,
