@@ -134,6 +134,66 @@ fn capped_strength(cohesion: f64, tan_phi: f64, cap: f64, sigma: f64) -> f64 {
     cohesion + (-sigma).min(cap) * tan_phi
 }
 
+/// The bonded elements' strength check of one update: `σ > σ_c or |S|/A_e > τ_s(σ)` with
+/// `σ = F/A_e`, decided exactly as written but without its two divisions in nearly every case.
+///
+/// In force units the check reads `F > σ_c·A_e` or `|S| > c·A_e + tanφ·min(−F, σ_k·A_e)`.
+/// Those products round differently from the divisions, by a few units in the last place of
+/// the terms' magnitude `c·A_e + tanφ·|F|`, so an element is passed as intact without
+/// dividing only when it clears both limits by far more than that (2⁻⁴⁸ of the magnitude,
+/// 32 units); otherwise the written check decides. Which elements break, and so every result,
+/// is bit for bit the same as with the divisions alone.
+#[derive(Clone, Copy)]
+struct StrengthCheck {
+    ae: f64,
+    sigma_c: f64,
+    cohesion: f64,
+    tan_phi: f64,
+    cap: f64,
+    /// σ_c·A_e·(1 − 2⁻⁵⁰): below it `F/A_e ≤ σ_c` however the quotient rounds.
+    tension: f64,
+    cohesion_ae: f64,
+    cap_ae: f64,
+}
+
+impl StrengthCheck {
+    const MARGIN: f64 = 1.0 / (1u64 << 48) as f64;
+
+    #[inline(always)]
+    fn new(ae: f64, sigma_c: f64, cohesion: f64, tan_phi: f64, cap: f64) -> Self {
+        let tension = sigma_c * ae * (1.0 - 1.0 / (1u64 << 50) as f64);
+        StrengthCheck {
+            ae,
+            sigma_c,
+            cohesion,
+            tan_phi,
+            cap,
+            tension,
+            cohesion_ae: cohesion * ae,
+            cap_ae: cap * ae,
+        }
+    }
+
+    /// The stresses `(σ, τ)` of an element with normal force `f` and shear force `shear`.
+    #[inline(always)]
+    fn stresses(&self, f: f64, shear: f64) -> (f64, f64) {
+        (f / self.ae, shear.abs() / self.ae)
+    }
+
+    /// Whether a bonded element with normal force `f` and shear force `shear` breaks.
+    #[inline(always)]
+    fn breaks(&self, f: f64, shear: f64) -> bool {
+        let limit = self.cohesion_ae + (-f).min(self.cap_ae) * self.tan_phi;
+        let slack = Self::MARGIN * (self.cohesion_ae + f.abs() * self.tan_phi);
+        // NaN and infinite limits fail this screen and go to the written check.
+        if f <= self.tension && shear.abs() <= limit - slack {
+            return false;
+        }
+        let (sigma, tau) = self.stresses(f, shear);
+        sigma > self.sigma_c || tau > capped_strength(self.cohesion, self.tan_phi, self.cap, sigma)
+    }
+}
+
 /// Bond state of one element.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[repr(u8)]
@@ -480,7 +540,15 @@ impl FlatJoint {
         self.rotation += d_rot;
         self.shear_disp += d_shear;
         let done = if self.bonded == self.n {
-            match self.update_bonded(d_shear) {
+            // PFC2D materials use 1 to 4 elements: a fixed count lets the compiler unroll.
+            let bonded = match self.n {
+                1 => self.update_bonded::<1>(d_shear),
+                2 => self.update_bonded::<2>(d_shear),
+                3 => self.update_bonded::<3>(d_shear),
+                4 => self.update_bonded::<4>(d_shear),
+                _ => self.update_bonded::<0>(d_shear),
+            };
+            match bonded {
                 Ok(total) => return total,
                 Err(done) => done,
             }
@@ -493,22 +561,22 @@ impl FlatJoint {
     /// The update of a fully bonded joint when no element breaks, the common case: no
     /// friction, no state changes. Gives up at the first element that would break and
     /// returns how many elements it has already advanced (their shear force is stored).
+    /// `N` is the element count, or 0 for the joint's own.
     #[inline(always)]
-    fn update_bonded(&mut self, d_shear: f64) -> Result<JointForce, usize> {
+    fn update_bonded<const N: usize>(&mut self, d_shear: f64) -> Result<JointForce, usize> {
         let (gs, theta) = (self.gap, self.rotation);
-        let (knt, ks_ae, ae, le, radius) = (self.knt, self.ks_ae, self.ae, self.le, self.radius);
+        let (knt, ks_ae, le, radius) = (self.knt, self.ks_ae, self.le, self.radius);
         let h = 0.5 * le;
         let d_s = ks_ae * d_shear;
-        let (sigma_c, coh, tan_phi, cap) = (self.tensile_strength, self.cohesion, self.tan_phi, self.cap);
+        let strength = self.strength_check();
         let (mut fn_sum, mut fs_sum, mut m_sum) = (0.0, 0.0, 0.0);
-        let n = (self.n as usize).min(MAX_ELEMENTS);
+        let n = if N == 0 { (self.n as usize).min(MAX_ELEMENTS) } else { N };
         for i in 0..n {
             let xi = -radius + (i as f64 + 0.5) * le;
             let ge = gs - theta * xi;
             let shear = self.shear[i] - d_s;
             let (f, m, _) = integrate(knt, ge, theta, 0.0, h);
-            let sigma = f / ae;
-            if sigma > sigma_c || shear.abs() / ae > capped_strength(coh, tan_phi, cap, sigma) {
+            if strength.breaks(f, shear) {
                 return Err(i);
             }
             self.shear[i] = shear;
@@ -520,15 +588,19 @@ impl FlatJoint {
         Ok(JointForce { fn_tension: fn_sum, fs: fs_sum, moment: m_sum })
     }
 
+    fn strength_check(&self) -> StrengthCheck {
+        StrengthCheck::new(self.ae, self.tensile_strength, self.cohesion, self.tan_phi, self.cap)
+    }
+
     /// The general update: elements `..done` already carry this step's elastic shear force.
     #[inline(never)]
     fn update_elements(&mut self, d_shear: f64, done: usize, breaks: &mut Vec<ElementBreak>) -> JointForce {
         let (gs, theta) = (self.gap, self.rotation);
-        let (knt, ks_ae, ae, le, radius) = (self.knt, self.ks_ae, self.ae, self.le, self.radius);
+        let (knt, ks_ae, le, radius) = (self.knt, self.ks_ae, self.le, self.radius);
         let h = 0.5 * le;
         let d_s = ks_ae * d_shear;
-        let (sigma_c, coh, tan_phi, mu) = (self.tensile_strength, self.cohesion, self.tan_phi, self.friction);
-        let cap = self.cap;
+        let (tan_phi, mu) = (self.tan_phi, self.friction);
+        let strength = self.strength_check();
         let (mut fn_sum, mut fs_sum, mut m_sum) = (0.0, 0.0, 0.0);
         let mut slip_work = 0.0;
         let mut slip_mask = 0u8;
@@ -540,9 +612,8 @@ impl FlatJoint {
             let state = self.state[i];
             let (f, m) = if state == ElementState::Bonded {
                 let (f, m, _) = integrate(knt, ge, theta, 0.0, h);
-                let sigma = f / ae;
-                let tau = shear.abs() / ae;
-                if sigma > sigma_c || tau > capped_strength(coh, tan_phi, cap, sigma) {
+                if strength.breaks(f, shear) {
+                    let (sigma, tau) = strength.stresses(f, shear);
                     let (f, m, s) = self.break_element(i, xi, ge, shear, sigma, tau, breaks);
                     shear = s;
                     (f, m)
@@ -1129,6 +1200,39 @@ mod tests {
             fj.update(-d, d, 0.0, &mut breaks);
             prop_assert!(rel(fj.fs() / d, -ks * a) < 1e-9);
             prop_assert!(breaks.is_empty());
+        }
+
+        /// The division-free screen decides exactly as the written check, also within a few
+        /// units in the last place of either strength, where the screen must defer.
+        #[test]
+        fn strength_screen_equals_the_written_check(
+            ae in 1e-6f64..1e-1,
+            sigma_c in prop_oneof![Just(0.0), 1e3f64..1e8, Just(f64::INFINITY)],
+            cohesion in prop_oneof![Just(0.0), 1e3f64..1e8, Just(f64::INFINITY)],
+            phi in 0.0f64..1.5,
+            cap in prop_oneof![Just(f64::INFINITY), 1e3f64..1e8],
+            sigma in -3e8f64..3e8,
+            tau_factor in 0.0f64..2.0,
+            ulps in -40i64..40,
+            near in 0usize..3,
+        ) {
+            let tan_phi = phi.tan();
+            let check = StrengthCheck::new(ae, sigma_c, cohesion, tan_phi, cap);
+            let nudge = |x: f64| f64::from_bits((x.to_bits() as i64 + ulps) as u64);
+            // Forces at random, or a few ulps from the tensile or the shear limit.
+            let mut f = sigma * ae;
+            if near == 1 && sigma_c.is_finite() {
+                f = nudge(sigma_c * ae);
+            }
+            let strength = capped_strength(cohesion, tan_phi, cap, f / ae);
+            let mut shear = tau_factor * strength * ae;
+            if near == 2 && strength.is_finite() && strength > 0.0 {
+                shear = nudge(strength * ae);
+            }
+            for shear in [shear, -shear] {
+                let written = f / ae > sigma_c || shear.abs() / ae > capped_strength(cohesion, tan_phi, cap, f / ae);
+                prop_assert_eq!(check.breaks(f, shear), written, "f {} shear {}", f, shear);
+            }
         }
 
         #[test]
