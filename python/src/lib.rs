@@ -16,6 +16,8 @@ use pyo3::prelude::*;
 /// The module: functions, classes and the exception.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // The runs' freed buffers go back to the system, as under the command line.
+    rockdem_lab::memory::return_freed_memory();
     m.add("RockdemError", m.py().get_type::<errors::RockdemError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<objects::Material>()?;

@@ -57,6 +57,7 @@ impl Command {
 }
 
 fn main() -> anyhow::Result<()> {
+    rockdem_lab::memory::return_freed_memory();
     let command = Cli::parse().command;
     #[cfg(feature = "mpi")]
     if rockdem::farm::mpi::launched() {

@@ -12,6 +12,7 @@ pub mod genesis;
 pub mod json_lines;
 pub mod machines;
 pub mod material;
+pub mod memory;
 pub mod packing;
 pub mod shape;
 pub mod specimen;
