@@ -356,8 +356,7 @@ impl World {
                 ev
             })
             .collect();
-        let mut events: Vec<BondBreakEvent> = blocks.into_iter().flatten().collect();
-        self.events.append(&mut events);
+        self.events.extend(blocks.into_iter().flatten());
         for w in self.walls.iter_mut() {
             w.force = DVec2::ZERO;
             w.moment = 0.0;
