@@ -4,6 +4,7 @@
 //! contacts by (lower index, higher index) and puts disc–wall contacts after them, so the
 //! order never depends on threads or hashing.
 
+mod batch;
 pub mod detect;
 pub mod flat_joint;
 pub mod linear;
@@ -17,6 +18,7 @@ use crate::error::{EngineError, check};
 use crate::events::{BondBreakEvent, BondKind};
 use crate::particles::Particles;
 use crate::walls::Wall;
+use batch::{BATCH, Kinematics, Motions, Pieces, Resultant};
 use glam::DVec2;
 
 /// Bit that marks a disc–wall key.
@@ -253,49 +255,6 @@ fn linear_force(l: &Linear, vn: f64, vs: f64, m_eff: impl Fn() -> f64, viscous: 
     (fn_, fs)
 }
 
-/// Contacts whose kinematics are computed together before their laws run. The kinematics of
-/// one contact are a long chain of dependent operations (a square root, a division, then the
-/// velocities); computed in a tight loop of their own, the processor overlaps several contacts'
-/// chains, which it cannot do across a whole law update. 64 keep the buffer in L1.
-const BATCH: usize = 64;
-
-/// The relative motion of a contact's two pieces at the current state.
-#[derive(Clone, Copy, Debug)]
-struct Kinematics {
-    frame: Frame,
-    /// Relative velocity of piece 2's contact point along n̂ and t̂ (m/s).
-    vn: f64,
-    vs: f64,
-    /// Spin of piece 2 minus spin of piece 1 (rad/s).
-    dspin: f64,
-}
-
-impl Kinematics {
-    const ZERO: Kinematics = Kinematics {
-        frame: Frame { normal: DVec2::ZERO, gap: 0.0, point: DVec2::ZERO },
-        vn: 0.0,
-        vs: 0.0,
-        dspin: 0.0,
-    };
-
-    #[inline(always)]
-    fn of(c: &Contact, p: &Particles, walls: &[Wall]) -> Kinematics {
-        let i = c.i as usize;
-        let f = frame(c, p, walls);
-        let t = f.tangent();
-        let x1 = p.pos[i];
-        let v1 = p.vel[i] + p.spin[i] * (f.point - x1).perp();
-        let (v2, w2) = if c.is_wall() {
-            (walls[c.j as usize].velocity, 0.0)
-        } else {
-            let j = c.j as usize;
-            (p.vel[j] + p.spin[j] * (f.point - p.pos[j]).perp(), p.spin[j])
-        };
-        let vrel = v2 - v1;
-        Kinematics { frame: f, vn: vrel.dot(f.normal), vs: vrel.dot(t), dspin: w2 - p.spin[i] }
-    }
-}
-
 /// Evaluates the forces and moments of consecutive contacts for the current state, updating
 /// their laws; bonds that break are appended to `events` in contact order.
 pub(crate) fn evaluate(
@@ -306,27 +265,27 @@ pub(crate) fn evaluate(
     ctx: ForceContext,
     events: &mut Vec<BondBreakEvent>,
 ) {
-    let mut kin = [Kinematics::ZERO; BATCH];
+    let (mut pieces, mut kin) = (Pieces::new(), Motions::new());
+    let mut resultants = [None; BATCH];
     for (cs, ls) in contacts.chunks_mut(BATCH).zip(loads.chunks_mut(BATCH)) {
-        for (k, c) in kin.iter_mut().zip(cs.iter()) {
-            *k = Kinematics::of(c, p, walls);
+        pieces.gather(cs, p, walls);
+        pieces.motions(&mut kin);
+        for (k, c) in cs.iter_mut().enumerate() {
+            resultants[k] = respond(c, &kin.get(k), p, ctx, events);
         }
-        for ((c, l), k) in cs.iter_mut().zip(ls).zip(&kin) {
-            respond(c, l, k, p, ctx, events);
-        }
+        pieces.loads(&kin, &resultants, ls);
     }
 }
 
-/// Updates one contact's law for its kinematics and sets its load.
+/// Updates one contact's law for its kinematics; `None` when it carries nothing.
 #[inline(always)]
 fn respond(
     c: &mut Contact,
-    load: &mut Load,
     k: &Kinematics,
     p: &Particles,
     ctx: ForceContext,
     events: &mut Vec<BondBreakEvent>,
-) {
+) -> Option<Resultant> {
     let f = k.frame;
     // An open linear contact carries nothing: most listed pairs that are not touching take
     // this exit.
@@ -334,14 +293,11 @@ fn respond(
         && f.gap >= l.ref_gap
     {
         l.update(f.gap, 0.0);
-        *load = Load::default();
-        return;
+        return None;
     }
     let i = c.i as usize;
     let t = f.tangent();
-    let x1 = p.pos[i];
     let is_wall = c.is_wall();
-    let x2 = if is_wall { f.point } else { p.pos[c.j as usize] };
     let (vn, vs) = (k.vn, k.vs);
     let m_eff = || {
         if is_wall {
@@ -369,11 +325,11 @@ fn respond(
         tau,
         energy,
     };
-    let (force, couple) = match &mut c.law {
+    Some(match &mut c.law {
         Law::Linear(l) => {
             l.update(f.gap, vs * ctx.dt);
-            let (fn_, fs) = linear_force(l, vn, vs, m_eff, ctx.viscous);
-            (fn_ * f.normal + fs * t, 0.0)
+            let (a, b) = linear_force(l, vn, vs, m_eff, ctx.viscous);
+            Resultant { a, b, couple: 0.0 }
         }
         Law::FlatJoint(fj) => {
             let mut breaks = Vec::new();
@@ -391,7 +347,7 @@ fn respond(
                     b.energy,
                 ));
             }
-            (-jf.fn_tension * f.normal + jf.fs * t, jf.moment)
+            Resultant { a: -jf.fn_tension, b: jf.fs, couple: jf.moment }
         }
         Law::ParallelBond(b) => {
             b.linear.update(f.gap, vs * ctx.dt);
@@ -409,12 +365,7 @@ fn respond(
             }
             let (fn_, fs) = linear_force(&b.linear, vn, vs, m_eff, ctx.viscous);
             let (bn, bs) = (b.bond.fn_tension(), b.bond.fs());
-            ((fn_ - bn) * f.normal + (fs + bs) * t, b.bond.moment())
+            Resultant { a: fn_ - bn, b: fs + bs, couple: b.bond.moment() }
         }
-    };
-    *load = Load {
-        force,
-        moment1: (f.point - x1).perp_dot(-force) - couple,
-        moment2: (f.point - x2).perp_dot(force) + couple,
-    };
+    })
 }
