@@ -41,6 +41,8 @@ pub(super) struct Kinematics {
 /// One coordinate of a batch's contacts, a lane per contact.
 type Lane = [f64; BATCH];
 
+const ZERO: Lane = [0.0; BATCH];
+
 /// The two pieces of a batch's contacts, gathered lane by lane. A wall is piece 2 as its
 /// closest point with radius 0 and its velocity, and the `wall` lane selects its velocity
 /// as is, so every lane sees exactly the operations of [`Frame::between`] and the written
@@ -74,10 +76,8 @@ pub(super) struct Motions {
 }
 
 impl Pieces {
-    const ZERO: Lane = [0.0; BATCH];
-
     pub(super) fn new() -> Self {
-        let z = Self::ZERO;
+        let z = ZERO;
         Pieces {
             x1: z,
             y1: z,
@@ -171,7 +171,7 @@ impl Pieces {
 
 impl Motions {
     pub(super) fn new() -> Self {
-        let z = Pieces::ZERO;
+        let z = ZERO;
         Motions { nx: z, ny: z, gap: z, px: z, py: z, vn: z, vs: z, dspin: z }
     }
 
