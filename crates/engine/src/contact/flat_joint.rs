@@ -536,26 +536,32 @@ impl FlatJoint {
         d_rot: f64,
         breaks: &mut Vec<ElementBreak>,
     ) -> JointForce {
+        match self.advance(d_gap, d_shear, d_rot) {
+            Ok(total) => total,
+            Err(done) => self.update_elements(d_shear, done, breaks),
+        }
+    }
+
+    /// Moves the joint by one step and, while it is fully bonded and no element breaks,
+    /// gives its totals; otherwise how many elements [`Self::update_elements`] finds done.
+    /// Apart from `update` so that the step loop keeps the common case in registers
+    /// instead of sharing a stack slot with the general update's returned totals.
+    #[inline(always)]
+    pub(crate) fn advance(&mut self, d_gap: f64, d_shear: f64, d_rot: f64) -> Result<JointForce, usize> {
         self.gap += d_gap;
         self.rotation += d_rot;
         self.shear_disp += d_shear;
-        let done = if self.bonded == self.n {
-            // PFC2D materials use 1 to 4 elements: a fixed count lets the compiler unroll.
-            let bonded = match self.n {
-                1 => self.update_bonded::<1>(d_shear),
-                2 => self.update_bonded::<2>(d_shear),
-                3 => self.update_bonded::<3>(d_shear),
-                4 => self.update_bonded::<4>(d_shear),
-                _ => self.update_bonded::<0>(d_shear),
-            };
-            match bonded {
-                Ok(total) => return total,
-                Err(done) => done,
-            }
-        } else {
-            0
-        };
-        self.update_elements(d_shear, done, breaks)
+        if self.bonded != self.n {
+            return Err(0);
+        }
+        // PFC2D materials use 1 to 4 elements: a fixed count lets the compiler unroll.
+        match self.n {
+            1 => self.update_bonded::<1>(d_shear),
+            2 => self.update_bonded::<2>(d_shear),
+            3 => self.update_bonded::<3>(d_shear),
+            4 => self.update_bonded::<4>(d_shear),
+            _ => self.update_bonded::<0>(d_shear),
+        }
     }
 
     /// The update of a fully bonded joint when no element breaks, the common case: no
@@ -594,7 +600,12 @@ impl FlatJoint {
 
     /// The general update: elements `..done` already carry this step's elastic shear force.
     #[inline(never)]
-    fn update_elements(&mut self, d_shear: f64, done: usize, breaks: &mut Vec<ElementBreak>) -> JointForce {
+    pub(crate) fn update_elements(
+        &mut self,
+        d_shear: f64,
+        done: usize,
+        breaks: &mut Vec<ElementBreak>,
+    ) -> JointForce {
         let (gs, theta) = (self.gap, self.rotation);
         let (knt, ks_ae, le, radius) = (self.knt, self.ks_ae, self.le, self.radius);
         let h = 0.5 * le;

@@ -332,8 +332,13 @@ fn respond(
             Resultant { a, b, couple: 0.0 }
         }
         Law::FlatJoint(fj) => {
+            let d_shear = vs * ctx.dt;
+            let done = match fj.advance(vn * ctx.dt, d_shear, k.dspin * ctx.dt) {
+                Ok(jf) => return Some(Resultant { a: -jf.fn_tension, b: jf.fs, couple: jf.moment }),
+                Err(done) => done,
+            };
             let mut breaks = Vec::new();
-            let jf = fj.update(vn * ctx.dt, vs * ctx.dt, k.dspin * ctx.dt, &mut breaks);
+            let jf = fj.update_elements(d_shear, done, &mut breaks);
             for b in breaks {
                 let at = f.point + b.offset * t;
                 events.push(event(
