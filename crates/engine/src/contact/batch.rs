@@ -148,24 +148,47 @@ impl Pieces {
 
     /// Writes the loads of the first `loads.len()` lanes from their laws' resultants: the
     /// force `a·n̂ + b·t̂` on piece 2 and the moments about each piece's centre (a wall's
-    /// about the contact point), as the vector types write them.
+    /// about the contact point), as the vector types write them. Branch-free: a lane that
+    /// carries nothing computes a load from zeros and masks it to the default load.
     #[inline(always)]
-    pub(super) fn loads(&self, kin: &Motions, resultants: &[Option<Resultant>; BATCH], loads: &mut [Load]) {
+    pub(super) fn loads(&self, kin: &Motions, res: &Resultants, loads: &mut [Load]) {
         for (k, load) in loads.iter_mut().enumerate() {
-            let Some(r) = resultants[k] else {
-                *load = Load::default();
-                continue;
-            };
+            let (a, b, couple) = (res.a[k], res.b[k], res.couple[k]);
             let (nx, ny, px, py) = (kin.nx[k], kin.ny[k], kin.px[k], kin.py[k]);
-            let force = DVec2::new(r.a * nx + r.b * -ny, r.a * ny + r.b * nx);
+            let force = DVec2::new(a * nx + b * -ny, a * ny + b * nx);
             let (x1, y1) = (self.x1[k], self.y1[k]);
             let (x2, y2) = if self.wall[k] { (px, py) } else { (self.x2[k], self.y2[k]) };
-            *load = Load {
-                force,
-                moment1: (px - x1) * -force.y - (py - y1) * -force.x - r.couple,
-                moment2: (px - x2) * force.y - (py - y2) * force.x + r.couple,
-            };
+            let moment1 = (px - x1) * -force.y - (py - y1) * -force.x - couple;
+            let moment2 = (px - x2) * force.y - (py - y2) * force.x + couple;
+            let keep = |v: f64| f64::from_bits(v.to_bits() & res.mask[k]);
+            let force = DVec2::new(keep(force.x), keep(force.y));
+            *load = Load { force, moment1: keep(moment1), moment2: keep(moment2) };
         }
+    }
+}
+
+/// A batch's resultants, a lane per contact; `mask` is all ones where the law carries a
+/// load and zero where it carries nothing.
+pub(super) struct Resultants {
+    a: Lane,
+    b: Lane,
+    couple: Lane,
+    mask: [u64; BATCH],
+}
+
+impl Resultants {
+    pub(super) fn new() -> Self {
+        Resultants { a: ZERO, b: ZERO, couple: ZERO, mask: [0; BATCH] }
+    }
+
+    /// Stores lane `k`'s resultant, `None` when the law carries nothing.
+    #[inline(always)]
+    pub(super) fn set(&mut self, k: usize, r: Option<Resultant>) {
+        let (r, mask) = match r {
+            Some(r) => (r, u64::MAX),
+            None => (Resultant::default(), 0),
+        };
+        (self.a[k], self.b[k], self.couple[k], self.mask[k]) = (r.a, r.b, r.couple, mask);
     }
 }
 
@@ -297,15 +320,16 @@ mod tests {
         ) {
             let (p, walls, contacts) = build(&s);
             let (mut pieces, mut kin) = (Pieces::new(), Motions::new());
-            let mut resultants = [None; BATCH];
-            for (k, f) in forces.iter().enumerate() {
-                resultants[k] = f.map(|(a, b, couple)| Resultant { a, b, couple });
+            let resultants: Vec<_> = forces.iter().map(|f| f.map(|(a, b, couple)| Resultant { a, b, couple })).collect();
+            let mut res = Resultants::new();
+            for (k, &r) in resultants.iter().enumerate() {
+                res.set(k, r);
             }
             for cs in contacts.chunks(BATCH) {
                 pieces.gather(cs, &p, &walls);
                 pieces.motions(&mut kin);
                 let mut loads = vec![Load::default(); cs.len()];
-                pieces.loads(&kin, &resultants, &mut loads);
+                pieces.loads(&kin, &res, &mut loads);
                 for (k, c) in cs.iter().enumerate() {
                     let w = written(c, &p, &walls);
                     prop_assert_eq!(kinematics_bits(&kin.get(k)), kinematics_bits(&w), "contact {}", k);

@@ -18,7 +18,7 @@ use crate::error::{EngineError, check};
 use crate::events::{BondBreakEvent, BondKind};
 use crate::particles::Particles;
 use crate::walls::Wall;
-use batch::{BATCH, Kinematics, Motions, Pieces, Resultant};
+use batch::{BATCH, Kinematics, Motions, Pieces, Resultant, Resultants};
 use glam::DVec2;
 
 /// Bit that marks a disc–wall key.
@@ -266,12 +266,12 @@ pub(crate) fn evaluate(
     events: &mut Vec<BondBreakEvent>,
 ) {
     let (mut pieces, mut kin) = (Pieces::new(), Motions::new());
-    let mut resultants = [None; BATCH];
+    let mut resultants = Resultants::new();
     for (cs, ls) in contacts.chunks_mut(BATCH).zip(loads.chunks_mut(BATCH)) {
         pieces.gather(cs, p, walls);
         pieces.motions(&mut kin);
         for (k, c) in cs.iter_mut().enumerate() {
-            resultants[k] = respond(c, &kin.get(k), p, ctx, events);
+            resultants.set(k, respond(c, &kin.get(k), p, ctx, events));
         }
         pieces.loads(&kin, &resultants, ls);
     }
