@@ -277,6 +277,12 @@ pub(crate) fn evaluate(
     }
 }
 
+/// A flat joint's totals as the resultant on piece 2 (its normal force is tension positive).
+#[inline(always)]
+fn joint_resultant(jf: flat_joint::JointForce) -> Resultant {
+    Resultant { a: -jf.fn_tension, b: jf.fs, couple: jf.moment }
+}
+
 /// Updates one contact's law for its kinematics; `None` when it carries nothing.
 #[inline(always)]
 fn respond(
@@ -334,7 +340,7 @@ fn respond(
         Law::FlatJoint(fj) => {
             let d_shear = vs * ctx.dt;
             let done = match fj.advance(vn * ctx.dt, d_shear, k.dspin * ctx.dt) {
-                Ok(jf) => return Some(Resultant { a: -jf.fn_tension, b: jf.fs, couple: jf.moment }),
+                Ok(jf) => return Some(joint_resultant(jf)),
                 Err(done) => done,
             };
             let mut breaks = Vec::new();
@@ -352,7 +358,7 @@ fn respond(
                     b.energy,
                 ));
             }
-            Resultant { a: -jf.fn_tension, b: jf.fs, couple: jf.moment }
+            joint_resultant(jf)
         }
         Law::ParallelBond(b) => {
             b.linear.update(f.gap, vs * ctx.dt);
