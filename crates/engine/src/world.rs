@@ -291,9 +291,8 @@ impl World {
             Contact { law: Law::Linear(Linear::new(kn, ks, props.friction)), ..c }
         });
         self.retired_slip_work += merged.dropped.iter().map(|c| c.law.slip_work()).sum::<f64>();
-        let old = std::mem::take(&mut self.loads);
-        self.loads = merged.origin.iter().map(|o| o.map_or(Load::default(), |k| old[k as usize])).collect();
-        self.adjacency = Adjacency::build(self.particles.len(), &self.contacts);
+        detect::rearrange(&mut self.loads, &merged.origin, Load::default(), Load::default);
+        self.adjacency.rebuild(self.particles.len(), &self.contacts);
         self.first_wall_contact = self.contacts.partition_point(|c| !c.is_wall());
         self.anchor.clone_from(&self.particles.pos);
         self.wall_anchor = self.walls.iter().map(|w| w.disp).collect();

@@ -1,7 +1,7 @@
 //! Broad phase: a uniform cell grid finds every pair within the search distance in linear
 //! time; the result is merged into the persistent contact list by key.
 
-use super::{Contact, ball_ball_key, ball_wall_key};
+use super::{Contact, Law, Linear, ball_ball_key, ball_wall_key};
 use crate::particles::Particles;
 use crate::walls::Wall;
 use rayon::prelude::*;
@@ -105,45 +105,81 @@ pub struct Merged {
 /// Merges the sorted candidate keys into the sorted contact list: known pairs keep their
 /// state, new pairs get `make(key)`, and pairs no longer in range are dropped unless their
 /// law is persistent.
+///
+/// The plan is made from the keys, then [`rearrange`] carries it out in place: the contact
+/// list is the model's largest array after the joints, and a second copy of it a rebuild
+/// would allocate, fault in and free again (at a million grains, 200 MB every few steps).
 pub fn merge(
     contacts: &mut Vec<Contact>,
     candidates: &[u64],
     mut make: impl FnMut(u64) -> Contact,
 ) -> Merged {
-    let old = std::mem::take(contacts);
-    let mut merged = Vec::with_capacity(candidates.len().max(old.len()));
-    let mut origin = Vec::with_capacity(merged.capacity());
-    let mut dropped = Vec::new();
-    let mut old = old.into_iter().enumerate().peekable();
-    let mut keep_or_drop =
-        |(k, c): (usize, Contact), merged: &mut Vec<Contact>, origin: &mut Vec<Option<u32>>| {
-            if c.law.is_persistent() {
-                merged.push(c);
-                origin.push(Some(k as u32));
-            } else {
-                dropped.push(c);
-            }
-        };
+    let mut origin = Vec::with_capacity(candidates.len().max(contacts.len()));
+    let mut fresh = Vec::new();
+    let mut old = contacts.iter().enumerate().peekable();
+    let keep_if_persistent = |(k, c): (usize, &Contact), origin: &mut Vec<Option<u32>>| {
+        if c.law.is_persistent() {
+            origin.push(Some(k as u32));
+        }
+    };
     for &key in candidates {
         while let Some(entry) = old.next_if(|(_, c)| c.key < key) {
-            keep_or_drop(entry, &mut merged, &mut origin);
+            keep_if_persistent(entry, &mut origin);
         }
         match old.next_if(|(_, c)| c.key == key) {
-            Some((k, c)) => {
-                merged.push(c);
-                origin.push(Some(k as u32));
-            }
+            Some((k, _)) => origin.push(Some(k as u32)),
             None => {
-                merged.push(make(key));
                 origin.push(None);
+                fresh.push(key);
             }
         }
     }
     for entry in old {
-        keep_or_drop(entry, &mut merged, &mut origin);
+        keep_if_persistent(entry, &mut origin);
     }
-    *contacts = merged;
+    let vacant = Contact::new(0, Law::Linear(Linear::new(0.0, 0.0, 0.0)));
+    let mut fresh = fresh.into_iter().rev();
+    let dropped = rearrange(contacts, &origin, vacant, || make(fresh.next().expect("one key per new place")));
     Merged { origin, dropped }
+}
+
+/// Reorders `v` in place after a merge plan: afterwards `v[w]` is the old `v[k]` where
+/// `origin[w]` is `Some(k)` (increasing in `k`), or a `fresh()` value where it is `None`
+/// (called from the last such place down). Returns the old elements left out, in order.
+///
+/// The kept elements are first compacted to the front, then moved back to their places
+/// from the end, with `vacant` filling the room between: no second buffer.
+pub fn rearrange<T: Clone>(
+    v: &mut Vec<T>,
+    origin: &[Option<u32>],
+    vacant: T,
+    mut fresh: impl FnMut() -> T,
+) -> Vec<T> {
+    let mut kept = origin.iter().flatten().copied().peekable();
+    let mut k = 0u32;
+    let dropped = v
+        .extract_if(.., |_| {
+            let keep = kept.next_if_eq(&k).is_some();
+            k += 1;
+            !keep
+        })
+        .collect();
+    // v[..unplaced] are the kept elements not yet in place; v[unplaced..=w] are vacant.
+    let mut unplaced = v.len();
+    v.resize(origin.len(), vacant);
+    for w in (0..origin.len()).rev() {
+        if unplaced == w + 1 {
+            break;
+        }
+        match origin[w] {
+            Some(_) => {
+                unplaced -= 1;
+                v.swap(w, unplaced);
+            }
+            None => v[w] = fresh(),
+        }
+    }
+    dropped
 }
 
 /// For each disc, the contacts it takes part in, in contact order: a CSR table whose
@@ -157,9 +193,12 @@ pub struct Adjacency {
 }
 
 impl Adjacency {
-    /// Builds the table for `n` discs.
-    pub fn build(n: usize, contacts: &[Contact]) -> Self {
-        let mut start = vec![0u32; n + 1];
+    /// Builds the table for `n` discs in place, reusing the buffers of the last one (a
+    /// rebuild then faults in no new memory).
+    pub fn rebuild(&mut self, n: usize, contacts: &[Contact]) {
+        let start = &mut self.start;
+        start.clear();
+        start.resize(n + 1, 0);
         for c in contacts {
             start[c.i as usize + 1] += 1;
             if !c.is_wall() {
@@ -169,18 +208,18 @@ impl Adjacency {
         for k in 0..n {
             start[k + 1] += start[k];
         }
-        let mut fill = start.clone();
-        let mut entries = vec![0u32; start[n] as usize];
+        let mut fill = start[..n].to_vec();
+        self.entries.clear();
+        self.entries.resize(start[n] as usize, 0);
         for (idx, c) in contacts.iter().enumerate() {
             let e = (idx as u32) << 1;
-            entries[fill[c.i as usize] as usize] = e;
+            self.entries[fill[c.i as usize] as usize] = e;
             fill[c.i as usize] += 1;
             if !c.is_wall() {
-                entries[fill[c.j as usize] as usize] = e | 1;
+                self.entries[fill[c.j as usize] as usize] = e | 1;
                 fill[c.j as usize] += 1;
             }
         }
-        Adjacency { start, entries }
     }
 
     /// Entries of disc `i`.
@@ -193,7 +232,6 @@ impl Adjacency {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::{Law, Linear};
     use glam::DVec2;
     use proptest::prelude::*;
 
@@ -221,6 +259,79 @@ mod tests {
                 p.add(DVec2::new(x, y), r, 1.0, 1.0);
             }
             prop_assert_eq!(ball_pairs(&p, reach), brute(&p, reach));
+        }
+    }
+
+    proptest! {
+        /// The in-place reordering against building the new list afresh: `plan` gives, for
+        /// each old element, whether it is kept and how many new ones come before it.
+        #[test]
+        fn rearrange_matches_a_fresh_build(
+            plan in prop::collection::vec((any::<bool>(), 0..3usize), 0..60),
+            tail in 0..4usize,
+        ) {
+            let old: Vec<u32> = (0..plan.len() as u32).map(|k| 10 * k).collect();
+            let (mut origin, mut expected, mut left_out) = (Vec::new(), Vec::new(), Vec::new());
+            let mut next_fresh = 1_000_000;
+            for (k, &(keep, inserted)) in plan.iter().enumerate() {
+                for _ in 0..inserted {
+                    origin.push(None);
+                    expected.push(next_fresh);
+                    next_fresh += 1;
+                }
+                if keep {
+                    origin.push(Some(k as u32));
+                    expected.push(old[k]);
+                } else {
+                    left_out.push(old[k]);
+                }
+            }
+            for _ in 0..tail {
+                origin.push(None);
+                expected.push(next_fresh);
+                next_fresh += 1;
+            }
+            // Fresh values are asked for from the last new place down.
+            let mut fresh = (1_000_000..next_fresh).rev();
+            let mut v = old.clone();
+            let dropped = rearrange(&mut v, &origin, u32::MAX, || fresh.next().unwrap());
+            prop_assert_eq!(v, expected);
+            prop_assert_eq!(dropped, left_out);
+        }
+
+        /// Merging linear contacts (never persistent): the list becomes the candidates, known
+        /// pairs keep their state, and the origins point at it.
+        #[test]
+        fn merge_keeps_known_pairs_and_drops_the_rest(
+            old_keys in prop::collection::btree_set(0..200u64, 0..50),
+            new_keys in prop::collection::btree_set(0..200u64, 0..50),
+        ) {
+            let key = |k: u64| ball_ball_key(k as u32, 1000);
+            let state = |k: u64| {
+                let mut l = Linear::new(1.0, 1.0, 0.5);
+                l.fs = k as f64;
+                Contact::new(key(k), Law::Linear(l))
+            };
+            let mut contacts: Vec<Contact> = old_keys.iter().map(|&k| state(k)).collect();
+            let candidates: Vec<u64> = new_keys.iter().map(|&k| key(k)).collect();
+            let m = merge(&mut contacts, &candidates, |k| Contact::new(k, Law::Linear(Linear::new(1.0, 1.0, 0.5))));
+            prop_assert_eq!(contacts.iter().map(|c| c.key).collect::<Vec<_>>(), candidates);
+            let old: Vec<u64> = old_keys.iter().copied().collect();
+            for ((c, o), k) in contacts.iter().zip(&m.origin).zip(&new_keys) {
+                let Law::Linear(l) = &c.law else { unreachable!() };
+                match old.iter().position(|x| x == k) {
+                    Some(at) => {
+                        prop_assert_eq!(*o, Some(at as u32));
+                        prop_assert_eq!(l.fs, *k as f64);
+                    }
+                    None => {
+                        prop_assert_eq!(*o, None);
+                        prop_assert_eq!(l.fs, 0.0);
+                    }
+                }
+            }
+            let gone: Vec<u64> = old_keys.difference(&new_keys).map(|&k| key(k)).collect();
+            prop_assert_eq!(m.dropped.iter().map(|c| c.key).collect::<Vec<_>>(), gone);
         }
     }
 
