@@ -10,7 +10,8 @@ use rayon::prelude::*;
 ///
 /// Cell size 2·r_max + reach guarantees that any such pair lies in the same or an adjacent
 /// cell. Discs are counting-sorted into cells (a CSR layout), then each disc scans the nine
-/// cells around it for higher-indexed partners.
+/// cells around it for higher-indexed partners; each disc's few keys are sorted and the
+/// discs come in order, so the whole list is sorted without a global sort.
 pub fn ball_pairs(p: &Particles, reach: f64) -> Vec<u64> {
     let n = p.len();
     if n < 2 {
@@ -51,7 +52,7 @@ pub fn ball_pairs(p: &Particles, reach: f64) -> Vec<u64> {
         members[fill[c as usize] as usize] = k as u32;
         fill[c as usize] += 1;
     }
-    let mut keys: Vec<u64> = (0..n)
+    let keys: Vec<u64> = (0..n)
         .into_par_iter()
         .flat_map_iter(|a| {
             let (cx, cy) = cell_of(a);
@@ -72,10 +73,10 @@ pub fn ball_pairs(p: &Particles, reach: f64) -> Vec<u64> {
                     }
                 }
             }
+            found.sort_unstable();
             found
         })
         .collect();
-    keys.par_sort_unstable();
     keys
 }
 
@@ -333,6 +334,23 @@ mod tests {
             let gone: Vec<u64> = old_keys.difference(&new_keys).map(|&k| key(k)).collect();
             prop_assert_eq!(m.dropped.iter().map(|c| c.key).collect::<Vec<_>>(), gone);
         }
+    }
+
+    /// Thousands of discs in a scrambled order, so that the search runs in many parallel parts.
+    #[test]
+    fn grid_finds_the_brute_force_pairs_of_a_scrambled_cloud() {
+        let mut p = Particles::default();
+        let n = 8315;
+        let side = (n as f64).sqrt();
+        // A scrambled order (a multiplicative hash of the index), so that partners are far apart in the list.
+        for k in 0..n {
+            let h = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11;
+            let (x, y) = ((h % 1_000_003) as f64 / 1e6 * side, (h / 1_000_003 % 999_983) as f64 / 1e6 * side);
+            p.add(DVec2::new(x, y), 0.3 + 0.2 * ((h % 7) as f64 / 7.0), 1.0, 1.0);
+        }
+        let keys = ball_pairs(&p, 0.1);
+        assert!(keys.len() > n / 2, "a dense enough cloud: {} pairs", keys.len());
+        assert_eq!(keys, brute(&p, 0.1));
     }
 
     #[test]
