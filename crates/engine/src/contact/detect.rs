@@ -194,8 +194,8 @@ pub struct Adjacency {
 }
 
 impl Adjacency {
-    /// Builds the table for `n` discs in place, reusing the buffers of the last one (a
-    /// rebuild then faults in no new memory).
+    /// Builds the table for `n` discs in place, reusing the buffers of the last one, so a
+    /// rebuild allocates only the per-disc fill cursors.
     pub fn rebuild(&mut self, n: usize, contacts: &[Contact]) {
         let start = &mut self.start;
         start.clear();
