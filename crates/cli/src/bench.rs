@@ -2,6 +2,7 @@
 
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
+use rockdem_analysis::elastic::median;
 use rockdem_lab::bench::{self, BenchScene};
 use serde::Serialize;
 use std::time::Instant;
@@ -37,9 +38,14 @@ pub struct BenchArgs {
     /// Number of discs (radii uniform in [0.4, 0.6] mm).
     #[arg(long, default_value_t = 10_000)]
     particles: usize,
-    /// Steps to time (after packing).
+    /// Steps to time (after packing), in each round.
     #[arg(long, default_value_t = 10_000)]
     steps: u64,
+    /// Timed rounds of `--steps` each, one after the other on the same packed scene; the
+    /// figure is their median. A shared machine's speed drifts over minutes, and a million
+    /// grains take minutes to pack, so rounds on one packing are the cheap way to a median.
+    #[arg(long, default_value_t = 1)]
+    rounds: usize,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -60,12 +66,17 @@ struct BenchResult {
     bonded_contacts: usize,
     bond_breaks: usize,
     steps: u64,
+    rounds: usize,
     threads: usize,
     rebuilds: u64,
     dt_s: f64,
     packing_s: f64,
+    /// Stepping time of all rounds (s).
     stepping_s: f64,
+    /// The median of `round_particle_steps_per_second`.
     particle_steps_per_second: f64,
+    /// Each round's particle-steps per second, in order.
+    round_particle_steps_per_second: Vec<f64>,
     /// The process's resident memory once the scene has stepped (bytes), where the platform
     /// tells: grains, contacts, bonds and the cell lists, plus the process's own few MB.
     resident_bytes: Option<u64>,
@@ -81,6 +92,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if args.steps == 0 {
         bail!("--steps 0: expected at least 1 step to time");
     }
+    if args.rounds == 0 {
+        bail!("--rounds 0: expected at least 1 timed round");
+    }
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     if threads == 0 {
         bail!("--threads 0: expected at least 1 thread");
@@ -94,9 +108,16 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         world.refresh()?;
         let packing_s = t0.elapsed().as_secs_f64();
         let rebuilds0 = world.rebuilds();
-        let t1 = Instant::now();
-        world.run(args.steps).context("stepping the benchmark scene")?;
-        let stepping_s = t1.elapsed().as_secs_f64();
+        let per_round = world.particles.len() as f64 * args.steps as f64;
+        let mut rounds = Vec::with_capacity(args.rounds);
+        let mut stepping_s = 0.0;
+        for _ in 0..args.rounds {
+            let t1 = Instant::now();
+            world.run(args.steps).context("stepping the benchmark scene")?;
+            let s = t1.elapsed().as_secs_f64();
+            stepping_s += s;
+            rounds.push(per_round / s);
+        }
         let bond_breaks = world.take_events().len();
         let resident_bytes = memory_stats::memory_stats().map(|m| m.physical_mem as u64);
         Ok(BenchResult {
@@ -107,12 +128,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             bonded_contacts: world.contacts().iter().filter(|c| c.law.is_bonded()).count(),
             bond_breaks,
             steps: args.steps,
+            rounds: args.rounds,
             threads,
             rebuilds: world.rebuilds() - rebuilds0,
             dt_s: world.dt()?,
             packing_s,
             stepping_s,
-            particle_steps_per_second: world.particles.len() as f64 * args.steps as f64 / stepping_s,
+            particle_steps_per_second: median(&mut rounds.clone()),
+            round_particle_steps_per_second: rounds,
             resident_bytes,
             resident_bytes_per_grain: resident_bytes.map(|b| b as f64 / world.particles.len() as f64),
         })
@@ -120,14 +143,22 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&result)?);
     } else {
+        let r = &result.round_particle_steps_per_second;
+        let spread = if r.len() > 1 {
+            let (lo, hi) = r.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+            format!(" (median of {} rounds, {lo:.3e} to {hi:.3e})", r.len())
+        } else {
+            String::new()
+        };
         println!(
-            "{:.3e} particle-steps/s  ({} discs, {} contacts ({} loaded, {} bonded, {} breaks), {} steps in {:.2} s, {} thread(s), {} rebuilds, law {:?})",
+            "{:.3e} particle-steps/s{spread}  ({} discs, {} contacts ({} loaded, {} bonded, {} breaks), {} × {} steps in {:.2} s, {} thread(s), {} rebuilds, law {:?})",
             result.particle_steps_per_second,
             result.particles,
             result.contacts,
             result.active_contacts,
             result.bonded_contacts,
             result.bond_breaks,
+            result.rounds,
             result.steps,
             result.stepping_s,
             result.threads,

@@ -20,11 +20,49 @@ fn bench_json_reports_particle_steps_per_second() {
 }
 
 #[test]
+fn rounds_are_timed_apart_and_the_figure_is_their_median() {
+    let out = rockdem(&[
+        "bench",
+        "--particles",
+        "400",
+        "--steps",
+        "50",
+        "--rounds",
+        "4",
+        "--threads",
+        "1",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["rounds"], 4);
+    assert_eq!(v["steps"], 50);
+    let mut r: Vec<f64> = v["round_particle_steps_per_second"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(r.len(), 4);
+    // Each round is particles × steps over its own time, and the rounds' times add up to
+    // the stepping time.
+    let work = 400.0 * 50.0;
+    let total: f64 = r.iter().map(|x| work / x).sum();
+    let stepping = v["stepping_s"].as_f64().unwrap();
+    assert!((total - stepping).abs() <= 1e-9 * stepping, "{total} against {stepping}");
+    r.sort_by(f64::total_cmp);
+    let median = 0.5 * (r[1] + r[2]);
+    let figure = v["particle_steps_per_second"].as_f64().unwrap();
+    assert!((figure - median).abs() <= 1e-12 * median, "{figure} against the median {median}");
+}
+
+#[test]
 fn bad_flags_give_a_clear_error_not_a_panic() {
     for (args, needle) in [
         (&["bench", "--threads", "0"][..], "--threads 0"),
         (&["bench", "--particles", "1"][..], "--particles 1"),
         (&["bench", "--steps", "0"][..], "--steps 0"),
+        (&["bench", "--rounds", "0"][..], "--rounds 0"),
         (&["bench", "--particles", "lots"][..], "invalid value 'lots'"),
     ] {
         let out = rockdem(args);
