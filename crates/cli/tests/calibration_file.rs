@@ -13,7 +13,7 @@ use rockdem_lab::machines::brazilian::BrazilianSettings;
 use rockdem_lab::machines::compression::CompressionSettings;
 use rockdem_lab::machines::direct_tension::DirectTensionSettings;
 use rockdem_lab::shape::Shape;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 const MATERIAL: &str =
@@ -93,7 +93,7 @@ fn close(a: f64, b: f64) -> bool {
 fn write_with(text: &str, material: &str) -> PathBuf {
     static NEXT: AtomicUsize = AtomicUsize::new(0);
     let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("rockdem-calibration-file-{}-{n}", std::process::id()));
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("calibration_file").join(n.to_string());
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("materials")).unwrap();
     std::fs::write(dir.join("materials/synthetic-rock.toml"), material).unwrap();

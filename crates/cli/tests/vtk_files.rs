@@ -133,8 +133,7 @@ fn bonds_cracks_and_walls_read_back() {
 #[test]
 fn write_state_files_import_and_pvd_is_xml() {
     let w = world();
-    let dir = std::env::temp_dir().join(format!("rockdem-vtk-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("state-files");
     let paths = write_state(&dir, "s0001", &w, &[crack()]).unwrap();
     assert_eq!(paths.len(), 4);
     for p in &paths {

@@ -11,7 +11,7 @@ use rockdem_lab::calibration::parameter::Parameter;
 use rockdem_lab::calibration::target::{Property, Target, TestId};
 use rockdem_lab::calibration::virtual_lab::TestResult;
 use std::cell::Cell;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 const MPA: f64 = 1e6;
 const GPA: f64 = 1e9;
@@ -114,7 +114,7 @@ fn target(name: &str, property: Property, value: f64) -> Target {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-calibration-{}-{name}", std::process::id()));
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("calibration_driver").join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir.join("journal.jsonl")

@@ -14,7 +14,7 @@ use rockdem_lab::calibration::target::{Property, Target, TestId};
 use rockdem_lab::calibration::virtual_lab::TestResult;
 use std::cell::Cell;
 use std::f64::consts::PI;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 const MPA: f64 = 1e6;
 
@@ -91,7 +91,7 @@ fn problem(search: Search, evaluations: usize) -> Problem {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rockdem-search-{}-{name}", std::process::id()));
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("calibration_search").join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir.join("journal.jsonl")

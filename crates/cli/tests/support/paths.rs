@@ -8,14 +8,15 @@ pub fn examples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
 }
 
-/// A fresh, empty folder for one test, unique to the test binary, the process and `name`.
+/// A fresh, empty folder for one test, named for the test binary and `name` under Cargo's
+/// scratch folder for integration tests (`target/tmp`). Not under the system's temporary
+/// folder: a folder per process there was never removed, and the suite left about a gigabyte
+/// behind on every run. Here the next run replaces it, and a failed test's files stay to be
+/// read.
 #[allow(dead_code)]
 pub fn scratch(name: &str) -> PathBuf {
-    let binary = std::env::current_exe()
-        .ok()
-        .and_then(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-        .unwrap_or_default();
-    let dir = std::env::temp_dir().join(format!("rockdem-{binary}-{}-{name}", std::process::id()));
+    let binary = module_path!().split("::").next().unwrap_or("tests");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(binary).join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
