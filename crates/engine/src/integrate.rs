@@ -120,11 +120,21 @@ impl Block<'_> {
         ctx: &MotionContext,
     ) -> Motion {
         let (dt, alpha) = (ctx.dt, ctx.damping);
+        // Every array cut to the block's length once, so that the loops below index them
+        // without a bounds check each.
+        let len = self.x.len();
+        let Block { x: xs, v: vs, th: ths, w: ws, f: fs, m: ms, d: ds } = self;
+        let (vs, ths, ws) = (&mut vs[..len], &mut ths[..len], &mut ws[..len]);
+        let (fs, ms, ds) = (&mut fs[..len], &mut ms[..len], &mut ds[..len]);
+        let block = first..first + len;
+        let (fixity, inertial_mass) = (&s.fixity[block.clone()], &s.inertial_mass[block.clone()]);
+        let (inertial_inertia, radius) = (&s.inertial_inertia[block.clone()], &s.radius[block.clone()]);
+        let anchor = &s.anchor[block];
         // m·0 + 0 is +0 for any mass and either zero's sign, which the sum starts from too.
         let body = ctx.gravity != DVec2::ZERO || !s.applied.is_empty();
         // Two loops: the gather's chain of additions and the integration's divisions overlap
         // across discs when each loop is short.
-        for k in 0..self.x.len() {
+        for k in 0..len {
             let i = first + k;
             let mut f = if body {
                 s.mass[i] * ctx.gravity + s.applied.get(i).copied().unwrap_or(DVec2::ZERO)
@@ -140,42 +150,42 @@ impl Block<'_> {
                 f += [-1.0, 1.0][side] * c.force;
                 m += [c.moment1, c.moment2][side];
             }
-            self.f[k] = f;
-            self.m[k] = m;
+            fs[k] = f;
+            ms[k] = m;
         }
         let mut out = Motion { max_drift2: 0.0, bad: None };
-        for k in 0..self.x.len() {
+        for k in 0..len {
             let i = first + k;
-            let (f, m) = (self.f[k], self.m[k]);
-            let fix = s.fixity[i];
-            let (im, ii) = (s.inertial_mass[i], s.inertial_inertia[i]);
+            let (f, m) = (fs[k], ms[k]);
+            let fix = fixity[k];
+            let (im, ii) = (inertial_mass[k], inertial_inertia[k]);
             // v − 0 is v exactly: without a frame the damping is unchanged bit for bit.
             let u = s.damping_frame.get(i).copied().unwrap_or(DVec2::ZERO);
             // Locals, stored once: storing v.x and v.y apart and loading v whole stalls the
             // store forwarding.
-            let mut v = self.v[k];
+            let mut v = vs[k];
             if !fix.vx {
                 v.x += (f.x + damp(f.x, v.x - u.x, alpha)) / im * dt;
             }
             if !fix.vy {
                 v.y += (f.y + damp(f.y, v.y - u.y, alpha)) / im * dt;
             }
-            let mut w = self.w[k];
+            let mut w = ws[k];
             if !fix.spin {
                 w += (m + damp(m, w, alpha)) / ii * dt;
             }
             let step = v * dt;
-            let x = self.x[k] + step;
-            self.x[k] = x;
-            self.v[k] = v;
-            self.w[k] = w;
-            self.d[k] += step;
-            self.th[k] += w * dt;
+            let x = xs[k] + step;
+            xs[k] = x;
+            vs[k] = v;
+            ws[k] = w;
+            ds[k] += step;
+            ths[k] += w * dt;
             let finite = x.is_finite() && v.is_finite() && w.is_finite();
-            if out.bad.is_none() && (!finite || step.length_squared() > 0.25 * s.radius[i] * s.radius[i]) {
+            if out.bad.is_none() && (!finite || step.length_squared() > 0.25 * radius[k] * radius[k]) {
                 out.bad = Some(i);
             }
-            out.max_drift2 = out.max_drift2.max((x - s.anchor[i]).length_squared());
+            out.max_drift2 = out.max_drift2.max((x - anchor[k]).length_squared());
         }
         out
     }

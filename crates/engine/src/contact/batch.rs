@@ -98,17 +98,21 @@ impl Pieces {
     /// Gathers the pieces of `cs` (at most [`BATCH`]) into the first lanes.
     #[inline(always)]
     pub(super) fn gather(&mut self, cs: &[Contact], p: &Particles, walls: &[Wall]) {
-        for (k, c) in cs.iter().enumerate() {
+        // The disc arrays cut to one length and the batch to at most BATCH contacts, so that
+        // one bounds check per piece covers its four arrays and the lanes need none.
+        let n = p.pos.len();
+        let (pos, radius, vel, spin) = (&p.pos[..n], &p.radius[..n], &p.vel[..n], &p.spin[..n]);
+        for (k, c) in cs[..cs.len().min(BATCH)].iter().enumerate() {
             let i = c.i as usize;
-            let x1 = p.pos[i];
-            (self.x1[k], self.y1[k], self.r1[k]) = (x1.x, x1.y, p.radius[i]);
-            (self.vx1[k], self.vy1[k], self.w1[k]) = (p.vel[i].x, p.vel[i].y, p.spin[i]);
+            let x1 = pos[i];
+            (self.x1[k], self.y1[k], self.r1[k]) = (x1.x, x1.y, radius[i]);
+            (self.vx1[k], self.vy1[k], self.w1[k]) = (vel[i].x, vel[i].y, spin[i]);
             let (x2, r2, v2, w2) = if c.is_wall() {
                 let w = &walls[c.j as usize];
                 (w.closest_point(x1), 0.0, w.velocity, 0.0)
             } else {
                 let j = c.j as usize;
-                (p.pos[j], p.radius[j], p.vel[j], p.spin[j])
+                (pos[j], radius[j], vel[j], spin[j])
             };
             (self.x2[k], self.y2[k], self.r2[k]) = (x2.x, x2.y, r2);
             (self.vx2[k], self.vy2[k], self.w2[k]) = (v2.x, v2.y, w2);

@@ -293,14 +293,6 @@ fn respond(
     events: &mut Vec<BondBreakEvent>,
 ) -> Option<Resultant> {
     let f = k.frame;
-    // An open linear contact carries nothing: most listed pairs that are not touching take
-    // this exit.
-    if let Law::Linear(l) = &mut c.law
-        && f.gap >= l.ref_gap
-    {
-        l.update(f.gap, 0.0);
-        return None;
-    }
     let i = c.i as usize;
     let t = f.tangent();
     let is_wall = c.is_wall();
@@ -332,6 +324,12 @@ fn respond(
         energy,
     };
     Some(match &mut c.law {
+        // An open linear contact carries nothing: most listed pairs that are not touching
+        // take this exit.
+        Law::Linear(l) if f.gap >= l.ref_gap => {
+            l.update(f.gap, 0.0);
+            return None;
+        }
         Law::Linear(l) => {
             l.update(f.gap, vs * ctx.dt);
             let (a, b) = linear_force(l, vn, vs, m_eff, ctx.viscous);
