@@ -27,17 +27,6 @@ pub(super) struct Resultant {
 /// update is too branchy for them. 64 keep the lanes in L1.
 pub(super) const BATCH: usize = 64;
 
-/// The relative motion of a contact's two pieces at the current state.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Kinematics {
-    pub frame: Frame,
-    /// Relative velocity of piece 2's contact point along n̂ and t̂ (m/s).
-    pub vn: f64,
-    pub vs: f64,
-    /// Spin of piece 2 minus spin of piece 1 (rad/s).
-    pub dspin: f64,
-}
-
 /// One coordinate of a batch's contacts, a lane per contact.
 type Lane = [f64; BATCH];
 
@@ -63,16 +52,17 @@ pub(super) struct Pieces {
     wall: [bool; BATCH],
 }
 
-/// A batch's kinematics, a lane per contact (the fields of [`Kinematics`]).
+/// A batch's kinematics, a lane per contact: the frame, then the relative velocity of piece
+/// 2's contact point along n̂ and t̂ (m/s) and its spin minus piece 1's (rad/s).
 pub(super) struct Motions {
     nx: Lane,
     ny: Lane,
-    gap: Lane,
+    pub(super) gap: Lane,
     px: Lane,
     py: Lane,
-    vn: Lane,
-    vs: Lane,
-    dspin: Lane,
+    pub(super) vn: Lane,
+    pub(super) vs: Lane,
+    pub(super) dspin: Lane,
 }
 
 impl Pieces {
@@ -202,17 +192,13 @@ impl Motions {
         Motions { nx: z, ny: z, gap: z, px: z, py: z, vn: z, vs: z, dspin: z }
     }
 
+    /// Lane `k`'s frame: read where a law needs it, not for every contact.
     #[inline(always)]
-    pub(super) fn get(&self, k: usize) -> Kinematics {
-        Kinematics {
-            frame: Frame {
-                normal: DVec2::new(self.nx[k], self.ny[k]),
-                gap: self.gap[k],
-                point: DVec2::new(self.px[k], self.py[k]),
-            },
-            vn: self.vn[k],
-            vs: self.vs[k],
-            dspin: self.dspin[k],
+    pub(super) fn frame(&self, k: usize) -> Frame {
+        Frame {
+            normal: DVec2::new(self.nx[k], self.ny[k]),
+            gap: self.gap[k],
+            point: DVec2::new(self.px[k], self.py[k]),
         }
     }
 }
@@ -222,6 +208,22 @@ mod tests {
     use super::*;
     use crate::contact::{Law, Linear, LinearProps, ball_ball_key, ball_wall_key, frame};
     use proptest::prelude::*;
+
+    /// The relative motion of a contact's two pieces: the frame, the relative velocity of
+    /// piece 2's contact point along n̂ and t̂ (m/s), and the spin of piece 2 minus piece 1's.
+    #[derive(Clone, Copy, Debug)]
+    struct Kinematics {
+        frame: Frame,
+        vn: f64,
+        vs: f64,
+        dspin: f64,
+    }
+
+    impl Motions {
+        fn get(&self, k: usize) -> Kinematics {
+            Kinematics { frame: self.frame(k), vn: self.vn[k], vs: self.vs[k], dspin: self.dspin[k] }
+        }
+    }
 
     /// A coordinate from a coarse set, so that coincident centres, zero and negative-zero
     /// velocities come up often.

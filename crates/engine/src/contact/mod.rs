@@ -18,7 +18,7 @@ use crate::error::{EngineError, check};
 use crate::events::{BondBreakEvent, BondKind};
 use crate::particles::Particles;
 use crate::walls::Wall;
-use batch::{BATCH, Kinematics, Motions, Pieces, Resultant, Resultants};
+use batch::{BATCH, Motions, Pieces, Resultant, Resultants};
 use glam::DVec2;
 
 /// Bit that marks a disc–wall key.
@@ -271,7 +271,7 @@ pub(crate) fn evaluate(
         pieces.gather(cs, p, walls);
         pieces.motions(&mut kin);
         for (k, c) in cs.iter_mut().enumerate() {
-            resultants.set(k, respond(c, &kin.get(k), p, ctx, events));
+            resultants.set(k, respond(c, &kin, k, p, ctx, events));
         }
         pieces.loads(&kin, &resultants, ls);
     }
@@ -283,20 +283,23 @@ fn joint_resultant(jf: flat_joint::JointForce) -> Resultant {
     Resultant { a: -jf.fn_tension, b: jf.fs, couple: jf.moment }
 }
 
-/// Updates one contact's law for its kinematics; `None` when it carries nothing.
+/// Updates one contact's law for the kinematics in lane `k`; `None` when it carries nothing.
 #[inline(always)]
 fn respond(
     c: &mut Contact,
-    k: &Kinematics,
+    kin: &Motions,
+    k: usize,
     p: &Particles,
     ctx: ForceContext,
     events: &mut Vec<BondBreakEvent>,
 ) -> Option<Resultant> {
-    let f = k.frame;
+    // The frame is read from its lanes only where a law needs it: on a break, and by the
+    // parallel bond.
+    let frame = || kin.frame(k);
+    let gap = kin.gap[k];
     let i = c.i as usize;
-    let t = f.tangent();
     let is_wall = c.is_wall();
-    let (vn, vs) = (k.vn, k.vs);
+    let (vn, vs, dspin) = (kin.vn[k], kin.vs[k], kin.dspin[k]);
     let m_eff = || {
         if is_wall {
             p.mass[i]
@@ -317,7 +320,7 @@ fn respond(
         element,
         mode,
         position,
-        normal: f.normal,
+        normal: frame().normal,
         length,
         sigma,
         tau,
@@ -326,25 +329,26 @@ fn respond(
     Some(match &mut c.law {
         // An open linear contact carries nothing: most listed pairs that are not touching
         // take this exit.
-        Law::Linear(l) if f.gap >= l.ref_gap => {
-            l.update(f.gap, 0.0);
+        Law::Linear(l) if gap >= l.ref_gap => {
+            l.update(gap, 0.0);
             return None;
         }
         Law::Linear(l) => {
-            l.update(f.gap, vs * ctx.dt);
+            l.update(gap, vs * ctx.dt);
             let (a, b) = linear_force(l, vn, vs, m_eff, ctx.viscous);
             Resultant { a, b, couple: 0.0 }
         }
         Law::FlatJoint(fj) => {
             let d_shear = vs * ctx.dt;
-            let done = match fj.advance(vn * ctx.dt, d_shear, k.dspin * ctx.dt) {
+            let done = match fj.advance(vn * ctx.dt, d_shear, dspin * ctx.dt) {
                 Ok(jf) => return Some(joint_resultant(jf)),
                 Err(done) => done,
             };
             let mut breaks = Vec::new();
             let jf = fj.update_elements(d_shear, done, &mut breaks);
             for b in breaks {
-                let at = f.point + b.offset * t;
+                let f = frame();
+                let at = f.point + b.offset * f.tangent();
                 events.push(event(
                     BondKind::FlatJoint,
                     b.element,
@@ -359,13 +363,13 @@ fn respond(
             joint_resultant(jf)
         }
         Law::ParallelBond(b) => {
-            b.linear.update(f.gap, vs * ctx.dt);
-            if let Some(br) = b.bond.update(vn * ctx.dt, vs * ctx.dt, k.dspin * ctx.dt) {
+            b.linear.update(gap, vs * ctx.dt);
+            if let Some(br) = b.bond.update(vn * ctx.dt, vs * ctx.dt, dspin * ctx.dt) {
                 events.push(event(
                     BondKind::ParallelBond,
                     0,
                     br.mode,
-                    f.point,
+                    frame().point,
                     br.size,
                     br.sigma,
                     br.tau,
