@@ -8,6 +8,7 @@
 //! Results are bit-identical for any thread count: contact forces go into per-contact slots
 //! and each disc sums its own contacts in a fixed order; global sums use fixed chunks.
 
+mod cache;
 pub mod contact;
 pub mod error;
 pub mod events;

@@ -1,6 +1,7 @@
 //! The model and its step loop: detection when needed, contact forces in parallel, wall
 //! resultants, motion.
 
+use crate::cache;
 use crate::contact::detect::{self, Adjacency};
 use crate::contact::{self, Contact, ForceContext, Law, Linear, LinearProps, Load};
 use crate::error::EngineError;
@@ -69,6 +70,8 @@ pub struct World {
     retired_slip_work: f64,
     /// Bond breaks since the last [`World::take_events`].
     events: Vec<BondBreakEvent>,
+    /// Whether the force pass prefetches the boxed laws (set at each rebuild).
+    prefetch: bool,
 }
 
 impl World {
@@ -93,6 +96,7 @@ impl World {
             rebuilds: 0,
             retired_slip_work: 0.0,
             events: Vec::new(),
+            prefetch: false,
         }
     }
 
@@ -294,6 +298,8 @@ impl World {
         detect::rearrange(&mut self.loads, &merged.origin, Load::default(), Load::default);
         self.adjacency.rebuild(self.particles.len(), &self.contacts);
         self.first_wall_contact = self.contacts.partition_point(|c| !c.is_wall());
+        let (contacts, discs) = (&self.contacts, self.particles.len());
+        self.prefetch = contact::streams_beyond_cache(contacts, discs, cache::last_level_bytes());
         self.anchor.clone_from(&self.particles.pos);
         self.wall_anchor = self.walls.iter().map(|w| w.disp).collect();
         self.rebuilds += 1;
@@ -342,7 +348,7 @@ impl World {
             step: self.step + 1,
             time: self.time + dt,
         };
-        let (p, walls) = (&self.particles, &self.walls);
+        let (p, walls, prefetch) = (&self.particles, &self.walls, self.prefetch);
         // Blocks of consecutive contacts, their events concatenated in block order: the events
         // come out in contact order whatever the thread count.
         let blocks: Vec<Vec<BondBreakEvent>> = self
@@ -351,7 +357,7 @@ impl World {
             .zip(self.loads.par_chunks_mut(CONTACT_BLOCK))
             .map(|(cs, ls)| {
                 let mut ev = Vec::new();
-                contact::evaluate(cs, ls, p, walls, ctx, &mut ev);
+                contact::evaluate(cs, ls, p, walls, ctx, &mut ev, prefetch);
                 ev
             })
             .collect();

@@ -85,9 +85,10 @@ impl Pieces {
         }
     }
 
-    /// Gathers the pieces of `cs` (at most [`BATCH`]) into the first lanes.
+    /// Gathers the pieces of `cs` (at most [`BATCH`]) into the first lanes, and with
+    /// `prefetch` asks for their boxed laws' state.
     #[inline(always)]
-    pub(super) fn gather(&mut self, cs: &[Contact], p: &Particles, walls: &[Wall]) {
+    pub(super) fn gather(&mut self, cs: &[Contact], p: &Particles, walls: &[Wall], prefetch: bool) {
         // The disc arrays cut to one length and the batch to at most BATCH contacts, so that
         // one bounds check per piece covers its four arrays and the lanes need none.
         let n = p.pos.len();
@@ -107,6 +108,9 @@ impl Pieces {
             (self.x2[k], self.y2[k], self.r2[k]) = (x2.x, x2.y, r2);
             (self.vx2[k], self.vy2[k], self.w2[k]) = (v2.x, v2.y, w2);
             self.wall[k] = c.is_wall();
+            if prefetch {
+                super::prefetch::prefetch(&c.law);
+            }
         }
     }
 
@@ -332,7 +336,7 @@ mod tests {
                 res.set(k, r);
             }
             for cs in contacts.chunks(BATCH) {
-                pieces.gather(cs, &p, &walls);
+                pieces.gather(cs, &p, &walls, false);
                 pieces.motions(&mut kin);
                 let mut loads = vec![Load::default(); cs.len()];
                 pieces.loads(&kin, &res, &mut loads);

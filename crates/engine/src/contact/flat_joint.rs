@@ -436,6 +436,10 @@ pub struct FlatJoint {
     thickness: f64,
 }
 
+/// The prefix of a [`FlatJoint`] that the fully bonded update of up to four elements
+/// touches.
+pub(crate) const HOT_BYTES: usize = std::mem::offset_of!(FlatJoint, shear) + 4 * size_of::<f64>();
+
 impl FlatJoint {
     /// Installs a flat joint between a disc of radius `r1` and a disc of radius `r2` (or a
     /// wall, `r2 = None`) for thickness `thickness`, with the notional surfaces `gap0` apart

@@ -9,6 +9,7 @@ pub mod detect;
 pub mod flat_joint;
 pub mod linear;
 pub mod parallel_bond;
+mod prefetch;
 
 pub use flat_joint::{FlatJoint, FlatJointProps};
 pub use linear::{Linear, LinearProps};
@@ -20,6 +21,7 @@ use crate::particles::Particles;
 use crate::walls::Wall;
 use batch::{BATCH, Motions, Pieces, Resultant, Resultants};
 use glam::DVec2;
+pub(crate) use prefetch::streams_beyond_cache;
 
 /// Bit that marks a disc–wall key.
 const WALL_BIT: u64 = 1 << 63;
@@ -256,7 +258,8 @@ fn linear_force(l: &Linear, vn: f64, vs: f64, m_eff: impl Fn() -> f64, viscous: 
 }
 
 /// Evaluates the forces and moments of consecutive contacts for the current state, updating
-/// their laws; bonds that break are appended to `events` in contact order.
+/// their laws; bonds that break are appended to `events` in contact order. `prefetch` asks
+/// for the boxed laws' state ahead (see [`streams_beyond_cache`]).
 pub(crate) fn evaluate(
     contacts: &mut [Contact],
     loads: &mut [Load],
@@ -264,11 +267,12 @@ pub(crate) fn evaluate(
     walls: &[Wall],
     ctx: ForceContext,
     events: &mut Vec<BondBreakEvent>,
+    prefetch: bool,
 ) {
     let (mut pieces, mut kin) = (Pieces::new(), Motions::new());
     let mut resultants = Resultants::new();
     for (cs, ls) in contacts.chunks_mut(BATCH).zip(loads.chunks_mut(BATCH)) {
-        pieces.gather(cs, p, walls);
+        pieces.gather(cs, p, walls, prefetch);
         pieces.motions(&mut kin);
         for (k, c) in cs.iter_mut().enumerate() {
             resultants.set(k, respond(c, &kin, k, p, ctx, events));
