@@ -20,7 +20,7 @@ use tiny_study::tiny_study;
 #[path = "support/tiny_calibration.rs"]
 mod tiny_calibration;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// `rockdem <args>` on the local threads.
@@ -81,16 +81,38 @@ fn the_tiny_sweep_gives_the_same_bytes_over_three_ranks_as_on_local_threads() {
     assert_no_temporaries(&dir.join("mpi"));
 }
 
+/// The tiny sweep on a block of twice the size sheared at a third of the speed, so that each
+/// test takes a second or two. mpirun takes about a second to end its ranks on a SIGTERM:
+/// on a fast machine the tiny sweep's tests take less, and the whole sweep had finished
+/// before the stop took effect.
+fn slow_tiny_sweep(dir: &Path) -> PathBuf {
+    let tiny = examples().join("sweep-tiny");
+    let material = tiny.join("../materials/synthetic-rock.toml").display().to_string().replace('\\', "/");
+    let mut slow = std::fs::read_to_string(tiny.join("shear.toml")).unwrap();
+    let edits = [
+        ("\"../materials/synthetic-rock.toml\"", format!("{material:?}")),
+        ("\"shear-block:20mmx10mm\"", "\"shear-block:40mmx20mm\"".to_string()),
+        ("[loading]\n", "[loading]\nshear_velocity = \"0.02 m/s\"\n".to_string()),
+    ];
+    for (from, to) in &edits {
+        assert!(slow.contains(from), "the tiny test has no {from}");
+        slow = slow.replacen(from, to, 1);
+    }
+    std::fs::write(dir.join("shear.toml"), slow).unwrap();
+    std::fs::copy(tiny.join("sweep.toml"), dir.join("sweep.toml")).unwrap();
+    dir.join("sweep.toml")
+}
+
 #[test]
 fn a_sweep_stopped_under_mpi_resumes_under_another_rank_count_without_rerunning_a_finished_test() {
     let dir = scratch("resume");
-    let file = examples().join("sweep-tiny/sweep.toml");
+    let file = slow_tiny_sweep(&dir);
     let f = file.to_str().unwrap();
     let whole = dir.join("whole");
     ok("local sweep", &local(&["sweep", f, "--quiet", "--threads", "2"], &whole));
     let cut = dir.join("cut");
     let journal = cut.join("journal.jsonl");
-    let before = stop_after(&mut mpirun(2, &["sweep", f, "--quiet"], &cut), &journal, clock_random(5), true);
+    let before = stop_after(&mut mpirun(2, &["sweep", f, "--quiet"], &cut), &journal, clock_random(4), true);
     assert!(before < 8, "stopped before the end");
     let finished = done(&journal);
     let stamp = |d: &str| std::fs::metadata(cut.join(d).join("summary.json")).and_then(|m| m.modified()).ok();
