@@ -4,6 +4,7 @@
 use crate::contact::Load;
 use crate::contact::detect::Adjacency;
 use crate::particles::Particles;
+use crate::split;
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -28,7 +29,7 @@ fn damp(f: f64, v: f64, alpha: f64) -> f64 {
     if v == 0.0 { 0.0 } else { -alpha * f.abs() * v.signum() }
 }
 
-/// Discs per parallel task: large enough that the task's overhead vanishes (a 400-disc model
+/// Discs per parallel task, at most: large enough that the task's overhead vanishes (a 400-disc model
 /// stepped 4 × slower on 2 threads when split finer), small enough that two threads share the
 /// work evenly at 10,000 discs.
 const BLOCK: usize = 1024;
@@ -61,17 +62,18 @@ pub(crate) fn advance(
     } = p;
     let fixed =
         Fixed { radius, mass, inertial_mass, inertial_inertia, fixity, applied, damping_frame, anchor };
-    pos.par_chunks_mut(BLOCK)
-        .zip(vel.par_chunks_mut(BLOCK))
-        .zip(rot.par_chunks_mut(BLOCK))
-        .zip(spin.par_chunks_mut(BLOCK))
-        .zip(force.par_chunks_mut(BLOCK))
-        .zip(moment.par_chunks_mut(BLOCK))
-        .zip(disp.par_chunks_mut(BLOCK))
+    let chunk = split::even_chunk(pos.len(), BLOCK, rayon::current_num_threads());
+    pos.par_chunks_mut(chunk)
+        .zip(vel.par_chunks_mut(chunk))
+        .zip(rot.par_chunks_mut(chunk))
+        .zip(spin.par_chunks_mut(chunk))
+        .zip(force.par_chunks_mut(chunk))
+        .zip(moment.par_chunks_mut(chunk))
+        .zip(disp.par_chunks_mut(chunk))
         .enumerate()
         .map(|(b, ((((((x, v), th), w), f), m), d))| {
             let block = Block { x, v, th, w, f, m, d };
-            block.advance(b * BLOCK, &fixed, loads, adj, ctx)
+            block.advance(b * chunk, &fixed, loads, adj, ctx)
         })
         .reduce(
             || Motion { max_drift2: 0.0, bad: None },

@@ -16,6 +16,7 @@ mod integrate;
 pub mod measure;
 pub mod params;
 pub mod particles;
+mod split;
 pub mod timestep;
 pub mod walls;
 pub mod world;

@@ -9,12 +9,13 @@ use crate::events::BondBreakEvent;
 use crate::integrate::{self, MotionContext};
 use crate::params::{StepParams, Timestep};
 use crate::particles::Particles;
+use crate::split;
 use crate::timestep;
 use crate::walls::Wall;
 use glam::DVec2;
 use rayon::prelude::*;
 
-/// Contacts per parallel task of the force evaluation (see `integrate::BLOCK`).
+/// Contacts per parallel task of the force evaluation, at most (see `integrate::BLOCK`).
 const CONTACT_BLOCK: usize = 2048;
 
 /// A saved model: what [`World::state`] returns and [`World::from_state`] takes.
@@ -349,12 +350,13 @@ impl World {
             time: self.time + dt,
         };
         let (p, walls, prefetch) = (&self.particles, &self.walls, self.prefetch);
+        let chunk = split::even_chunk(self.contacts.len(), CONTACT_BLOCK, rayon::current_num_threads());
         // Blocks of consecutive contacts, their events concatenated in block order: the events
         // come out in contact order whatever the thread count.
         let blocks: Vec<Vec<BondBreakEvent>> = self
             .contacts
-            .par_chunks_mut(CONTACT_BLOCK)
-            .zip(self.loads.par_chunks_mut(CONTACT_BLOCK))
+            .par_chunks_mut(chunk)
+            .zip(self.loads.par_chunks_mut(chunk))
             .map(|(cs, ls)| {
                 let mut ev = Vec::new();
                 contact::evaluate(cs, ls, p, walls, ctx, &mut ev, prefetch);
