@@ -131,8 +131,16 @@ def test_an_exception_in_the_callback_stops_the_run(tmp_path):
 
 
 def test_ctrl_c_stops_a_long_run_and_leaves_python_usable(tmp_path):
-    # A shear long enough to take far more than the interrupt's delay.
+    # A shear long enough to take far more than the interrupt's delay: the tiny shear sheared
+    # 5 mm ends in about 2 s on a fast machine, so this one is 4 x the grains at a tenth of
+    # the speed (about 15 s uninterrupted; the interrupt stops it after 1 s).
     test = tiny_shear(tmp_path, displacement="5 mm")
+    text = test.read_text()
+    slow = text.replace('"shear-block:20mmx10mm"', '"shear-block:40mmx20mm"').replace(
+        "[loading]\n", '[loading]\nshear_velocity = "0.00625 m/s"\n'
+    )
+    assert slow.count("40mmx20mm") == 1 and slow.count("0.00625 m/s") == 1, "its keys moved"
+    test.write_text(slow)
     timer = threading.Timer(1.0, _thread.interrupt_main)
     started = time.monotonic()
     timer.start()
