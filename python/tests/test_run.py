@@ -3,6 +3,7 @@
 import _thread
 import csv
 import json
+import signal
 import threading
 import time
 import warnings
@@ -132,8 +133,8 @@ def test_an_exception_in_the_callback_stops_the_run(tmp_path):
 
 def test_ctrl_c_stops_a_long_run_and_leaves_python_usable(tmp_path):
     # A shear long enough to take far more than the interrupt's delay: the tiny shear sheared
-    # 5 mm ends in about 2 s on a fast machine, so this one is 4 x the grains at a tenth of
-    # the speed (about 15 s uninterrupted; the interrupt stops it after 1 s).
+    # 5 mm ends in about 2 s on a fast machine, a thin margin over 1 s, so this one is 4 x the
+    # grains at a tenth of the speed (about 15 s uninterrupted; the interrupt stops it at 1 s).
     test = tiny_shear(tmp_path, displacement="5 mm")
     text = test.read_text()
     slow = text.replace('"shear-block:20mmx10mm"', '"shear-block:40mmx20mm"').replace(
@@ -141,6 +142,9 @@ def test_ctrl_c_stops_a_long_run_and_leaves_python_usable(tmp_path):
     )
     assert slow.count("40mmx20mm") == 1 and slow.count("0.00625 m/s") == 1, "its keys moved"
     test.write_text(slow)
+    # A shell's background job inherits SIGINT ignored, and then interrupt_main does nothing:
+    # Python's own handler, as an interactive session has it, for the test's duration.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(1.0, _thread.interrupt_main)
     started = time.monotonic()
     timer.start()
@@ -149,6 +153,7 @@ def test_ctrl_c_stops_a_long_run_and_leaves_python_usable(tmp_path):
             rockdem.run(test, out=tmp_path / "out")
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     # The run stops at its first record (or genesis cycle) after the request.
     assert time.monotonic() - started < 30
     assert not (tmp_path / "out" / "summary.json").exists()
