@@ -29,9 +29,9 @@ fn damp(f: f64, v: f64, alpha: f64) -> f64 {
     if v == 0.0 { 0.0 } else { -alpha * f.abs() * v.signum() }
 }
 
-/// Discs per parallel task, at most: large enough that the task's overhead vanishes (a 400-disc model
-/// stepped 4 × slower on 2 threads when split finer), small enough that two threads share the
-/// work evenly at 10,000 discs.
+/// Discs per parallel task, at most: large enough that the task's overhead vanishes (a
+/// 400-disc model stepped 4 × slower on 2 threads when split finer); `split::even_chunk`
+/// shares the blocks evenly between the threads.
 const BLOCK: usize = 1024;
 
 /// Sums forces on every disc from its contacts (in adjacency order, so the sum is the same
