@@ -118,6 +118,16 @@ impl Particles {
         self.damping_frame[i] = velocity;
     }
 
+    /// Sets every disc's damping frame to `frame(i, centre of i)` (m/s) in one pass: a machine
+    /// that moves its frames every step (the direct shear's servoed upper box) would
+    /// otherwise spend a serial tenth of the step on it while the other threads wait.
+    pub fn set_damping_frames(&mut self, frame: impl Fn(usize, DVec2) -> DVec2) {
+        self.damping_frame.resize(self.len(), DVec2::ZERO);
+        for (i, (u, &x)) in self.damping_frame.iter_mut().zip(&self.pos).enumerate() {
+            *u = frame(i, x);
+        }
+    }
+
     /// Sets the external force on disc `i` (N), replacing the one before.
     pub fn apply(&mut self, i: usize, force: DVec2) {
         if self.applied.len() != self.len() {

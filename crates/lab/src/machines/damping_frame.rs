@@ -23,10 +23,10 @@ pub(crate) struct End {
 /// lateral expansion is the specimen's own response, not imposed).
 pub(crate) fn axial_flow(w: &mut World, bottom: End, top: End) {
     let span = top.y - bottom.y;
-    for i in 0..w.particles.len() {
-        let s = ((w.particles.pos[i].y - bottom.y) / span).clamp(0.0, 1.0);
-        w.particles.set_damping_frame(i, DVec2::new(0.0, bottom.v + s * (top.v - bottom.v)));
-    }
+    w.particles.set_damping_frames(|_, x| {
+        let s = ((x.y - bottom.y) / span).clamp(0.0, 1.0);
+        DVec2::new(0.0, bottom.v + s * (top.v - bottom.v))
+    });
 }
 
 /// Sets each grain's damping frame to its shear box's velocity, as the direct shear's
@@ -35,9 +35,7 @@ pub(crate) fn axial_flow(w: &mut World, bottom: End, top: End) {
 /// box held (the test block and the main example), and the main example's peak moved −10 %
 /// at half the rate.
 pub(crate) fn boxes(w: &mut World, zones: &[Zone], lower: DVec2, upper: DVec2) {
-    for (i, z) in zones.iter().enumerate() {
-        w.particles.set_damping_frame(i, if *z == Zone::Lower { lower } else { upper });
-    }
+    w.particles.set_damping_frames(|i, _| if zones[i] == Zone::Lower { lower } else { upper });
 }
 
 /// Back to damping in the rest frame, once the machine has stopped.
