@@ -1,4 +1,6 @@
-//! Same scene and seed ⇒ bit-identical particle positions for 1 and 2 threads.
+//! Same scene and seed ⇒ bit-identical particle positions for any thread count. The step cuts
+//! its contacts and discs into a whole multiple of the thread count of blocks, so 3 and 7
+//! threads test other cuts than 2.
 
 use rockdem_lab::bench::{self, BenchScene};
 
@@ -13,15 +15,16 @@ fn positions(threads: usize) -> Vec<(u64, u64)> {
 }
 
 #[test]
-fn benchmark_scene_is_bit_identical_for_one_and_two_threads() {
+fn benchmark_scene_is_bit_identical_for_one_two_three_and_seven_threads() {
     let one = positions(1);
-    let two = positions(2);
     assert_eq!(one.len(), 10_000);
-    assert!(one == two, "positions differ between 1 and 2 threads");
+    for threads in [2, 3, 7] {
+        assert!(one == positions(threads), "positions differ between 1 and {threads} threads");
+    }
 }
 
 /// A weakly flat-jointed scene whose bonds break while it is compressed: positions and the
-/// bond-break events must match bit for bit between 1 and 2 threads.
+/// bond-break events must match bit for bit whatever the thread count.
 fn broken_bonds(threads: usize) -> (Vec<(u64, u64)>, Vec<String>) {
     use rockdem_lab::bonding::{self, Varying};
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
@@ -41,10 +44,12 @@ fn broken_bonds(threads: usize) -> (Vec<(u64, u64)>, Vec<String>) {
 }
 
 #[test]
-fn bond_breaks_are_bit_identical_for_one_and_two_threads() {
+fn bond_breaks_are_bit_identical_for_one_two_and_three_threads() {
     let (pos1, ev1) = broken_bonds(1);
-    let (pos2, ev2) = broken_bonds(2);
     assert!(ev1.len() > 50, "the scene should break bonds, broke {}", ev1.len());
-    assert!(ev1 == ev2, "bond-break events differ between 1 and 2 threads");
-    assert!(pos1 == pos2, "positions differ between 1 and 2 threads");
+    for threads in [2, 3] {
+        let (pos, ev) = broken_bonds(threads);
+        assert!(ev1 == ev, "bond-break events differ between 1 and {threads} threads");
+        assert!(pos1 == pos, "positions differ between 1 and {threads} threads");
+    }
 }
