@@ -353,29 +353,31 @@ impl World {
         let chunk = split::even_chunk(self.contacts.len(), CONTACT_BLOCK, rayon::current_num_threads());
         // Blocks of consecutive contacts, their events concatenated in block order: the events
         // come out in contact order whatever the thread count.
-        let blocks: Vec<Vec<BondBreakEvent>> = self
+        // The wall contacts' moments come out of the blocks too, so that the serial part of
+        // the step is only their sum: a shorter serial part keeps the other threads awake
+        // for the next parallel pass.
+        let blocks: Vec<(Vec<BondBreakEvent>, Vec<f64>)> = self
             .contacts
             .par_chunks_mut(chunk)
             .zip(self.loads.par_chunks_mut(chunk))
             .map(|(cs, ls)| {
                 let mut ev = Vec::new();
                 contact::evaluate(cs, ls, p, walls, ctx, &mut ev, prefetch);
-                ev
+                (ev, contact::wall_moments(cs, ls, p, walls))
             })
             .collect();
-        self.events.extend(blocks.into_iter().flatten());
         for w in self.walls.iter_mut() {
             w.force = DVec2::ZERO;
             w.moment = 0.0;
         }
         let first = self.first_wall_contact;
-        for (c, l) in self.contacts[first..].iter().zip(&self.loads[first..]) {
+        let moments = blocks.iter().flat_map(|(_, m)| m);
+        for ((c, l), m) in self.contacts[first..].iter().zip(&self.loads[first..]).zip(moments) {
             let w = &mut self.walls[c.j as usize];
-            let (i, p) = (c.i as usize, &self.particles);
-            let point = contact::wall_frame(p.pos[i], p.radius[i], w).point;
             w.force += l.force;
-            w.moment += (point - w.centre()).perp_dot(l.force) + l.moment2;
+            w.moment += m;
         }
+        self.events.extend(blocks.into_iter().flat_map(|(ev, _)| ev));
         let motion = integrate::advance(
             &mut self.particles,
             &self.loads,

@@ -220,6 +220,20 @@ pub fn wall_frame(centre: DVec2, radius: f64, wall: &Wall) -> Frame {
     Frame::between(centre, radius, wall.closest_point(centre), 0.0)
 }
 
+/// The moment about its wall's centre of each disc–wall contact among `contacts` (which sort
+/// after the disc–disc ones), from its load `loads` and the current positions.
+pub(crate) fn wall_moments(contacts: &[Contact], loads: &[Load], p: &Particles, walls: &[Wall]) -> Vec<f64> {
+    let first = contacts.partition_point(|c| !c.is_wall());
+    let wall_contacts = contacts[first..].iter().zip(&loads[first..]);
+    wall_contacts
+        .map(|(c, l)| {
+            let (i, w) = (c.i as usize, &walls[c.j as usize]);
+            let point = wall_frame(p.pos[i], p.radius[i], w).point;
+            (point - w.centre()).perp_dot(l.force) + l.moment2
+        })
+        .collect()
+}
+
 /// Frame of contact `c` for the given discs and walls.
 #[inline(always)]
 pub fn frame(c: &Contact, p: &Particles, walls: &[Wall]) -> Frame {
