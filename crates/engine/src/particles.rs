@@ -119,8 +119,8 @@ impl Particles {
     }
 
     /// Sets every disc's damping frame to `frame(i, centre of i)` (m/s) in one pass: a machine
-    /// that moves its frames every step (the direct shear's servoed upper box) would
-    /// otherwise spend a serial tenth of the step on it while the other threads wait.
+    /// that moves its frames every step (the direct shear's servoed upper box) spent 2.6 % of
+    /// its samples setting them disc by disc, on one thread, while the others waited.
     pub fn set_damping_frames(&mut self, frame: impl Fn(usize, DVec2) -> DVec2) {
         self.damping_frame.resize(self.len(), DVec2::ZERO);
         for (i, (u, &x)) in self.damping_frame.iter_mut().zip(&self.pos).enumerate() {

@@ -351,11 +351,10 @@ impl World {
         };
         let (p, walls, prefetch) = (&self.particles, &self.walls, self.prefetch);
         let chunk = split::even_chunk(self.contacts.len(), CONTACT_BLOCK, rayon::current_num_threads());
-        // Blocks of consecutive contacts, their events concatenated in block order: the events
-        // come out in contact order whatever the thread count.
-        // The wall contacts' moments come out of the blocks too, so that the serial part of
-        // the step is only their sum: a shorter serial part keeps the other threads awake
-        // for the next parallel pass.
+        // Blocks of consecutive contacts, their events and wall moments concatenated in block
+        // order: both come out in contact order whatever the thread count. The moments are
+        // computed here so that the serial part of the step is only their sum, which keeps
+        // the other threads awake for the next parallel pass.
         let blocks: Vec<(Vec<BondBreakEvent>, Vec<f64>)> = self
             .contacts
             .par_chunks_mut(chunk)

@@ -220,8 +220,8 @@ pub fn wall_frame(centre: DVec2, radius: f64, wall: &Wall) -> Frame {
     Frame::between(centre, radius, wall.closest_point(centre), 0.0)
 }
 
-/// The moment about its wall's centre of each disc–wall contact among `contacts` (which sort
-/// after the disc–disc ones), from its load `loads` and the current positions.
+/// The moment about its wall's centre of each disc–wall contact among `contacts` (they sort
+/// after the disc–disc ones), from `loads` (aligned with `contacts`) at the current positions.
 pub(crate) fn wall_moments(contacts: &[Contact], loads: &[Load], p: &Particles, walls: &[Wall]) -> Vec<f64> {
     let first = contacts.partition_point(|c| !c.is_wall());
     let wall_contacts = contacts[first..].iter().zip(&loads[first..]);
