@@ -67,7 +67,7 @@ pub struct Particles {
     /// translation (the lower half of a shear box) sets `u` to that motion; in the rest frame
     /// its discs would never change the sign of v, and the damping would act as a drag of
     /// α|F| on them instead of damping their vibration. Empty (all at rest) until
-    /// [`Particles::set_damping_frame`] sets one.
+    /// [`Particles::set_damping_frame`] sets one or [`Particles::set_damping_frames`] all.
     #[serde(default)]
     pub damping_frame: Vec<DVec2>,
 }

@@ -37,6 +37,28 @@ fn the_frame_sets_whether_damping_helps_or_resists_a_constant_force() {
     }
 }
 
+#[test]
+fn frames_set_in_one_pass_follow_each_disc_s_position() {
+    // The same constant-force case for two discs far apart, their frames set together from
+    // their positions: the disc at x = 0 gets the rest frame (damping adds to F), the one at
+    // x = 1 m a frame at +3 m/s (damping opposes F).
+    let mut w = world();
+    let discs = [w.add_disc(DVec2::ZERO, 1e-3, 2600.0), w.add_disc(DVec2::new(1.0, 0.0), 1e-3, 2600.0)];
+    for &i in &discs {
+        w.particles.vel[i] = DVec2::new(1.0, 0.0);
+        w.particles.apply(i, DVec2::new(-2.0, 0.0));
+    }
+    w.particles.set_damping_frames(|_, x| DVec2::new(3.0 * x.x, 0.0));
+    let n = 1000;
+    w.run(n).unwrap();
+    for (i, factor) in discs.into_iter().zip([1.0 + ALPHA, 1.0 - ALPHA]) {
+        let expected = 1.0 - factor * 2.0 / w.particles.mass[i] * DT * n as f64;
+        assert!(expected > 0.0, "the disc must keep moving forward for the test to hold");
+        let v = w.particles.vel[i].x;
+        assert!((v - expected).abs() < 1e-12, "disc {i}: v = {v}, expected {expected}");
+    }
+}
+
 /// Two discs apart (no contact) joined by a linear spring applied as a force pair, kicked
 /// apart so they vibrate about its rest length.
 /// Returns their separation and relative velocity after `steps`, for a common drift `drift`
