@@ -73,6 +73,9 @@ pub struct World {
     events: Vec<BondBreakEvent>,
     /// Whether the force pass prefetches the boxed laws (set at each rebuild).
     prefetch: bool,
+    /// The skin the contact list was built with: the drift that makes it stale is measured
+    /// against it, and keeping it saves the step a pass over every radius.
+    built_skin: f64,
 }
 
 impl World {
@@ -98,6 +101,7 @@ impl World {
             retired_slip_work: 0.0,
             events: Vec::new(),
             prefetch: false,
+            built_skin: 0.0,
         }
     }
 
@@ -281,9 +285,10 @@ impl World {
 
     fn rebuild(&mut self) {
         let t = self.params.thickness;
-        let reach = self.skin() + self.params.activation_distance;
+        self.built_skin = self.skin();
+        let reach = self.built_skin + self.params.activation_distance;
         let mut keys = detect::ball_pairs(&self.particles, reach);
-        keys.extend(detect::wall_pairs(&self.particles, &self.walls, self.skin()));
+        keys.extend(detect::wall_pairs(&self.particles, &self.walls, self.built_skin));
         let (p, walls, bb) = (&self.particles, &self.walls, self.ball_ball);
         let merged = detect::merge(&mut self.contacts, &keys, |key| {
             let c = Contact::new(key, Law::Linear(Linear::new(0.0, 0.0, 0.0)));
@@ -400,7 +405,7 @@ impl World {
                 EngineError::NonFinite { step: self.step, particle: i, pos: p.pos[i], vel: p.vel[i] }
             });
         }
-        let half = 0.5 * self.skin();
+        let half = 0.5 * self.built_skin;
         if motion.max_drift2.max(wall_drift2) > half * half {
             self.stale = true;
         }
