@@ -4,7 +4,9 @@ use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use rockdem_analysis::elastic::median;
 use rockdem_lab::bench::{self, BenchScene};
+use rockdem_lab::specimen::Specimen;
 use serde::Serialize;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Contact law of the benchmark.
@@ -52,6 +54,11 @@ pub struct BenchArgs {
     /// Seed of the packing.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Step a saved specimen (`rockdem genesis --out`) as it lies, free and at rest,
+    /// instead of the packed scene: the speed of your own model, and the yardstick a test
+    /// on that specimen is measured against (a test adds its machine to the same steps).
+    #[arg(long, conflicts_with_all = ["law", "particles", "seed"])]
+    specimen: Option<PathBuf>,
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
@@ -59,7 +66,10 @@ pub struct BenchArgs {
 
 #[derive(Serialize)]
 struct BenchResult {
-    law: BenchLaw,
+    /// The scene's law; `null` for a specimen, whose laws are its own.
+    law: Option<BenchLaw>,
+    /// The specimen file stepped, if any.
+    specimen: Option<PathBuf>,
     particles: usize,
     contacts: usize,
     active_contacts: usize,
@@ -103,8 +113,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("starting the thread pool")?;
     let result = pool.install(|| -> anyhow::Result<BenchResult> {
         let t0 = Instant::now();
-        let scene = BenchScene { particles: args.particles, seed: args.seed, law: args.law.into() };
-        let mut world = bench::build(scene).context("packing the benchmark scene")?;
+        let mut world = match &args.specimen {
+            Some(path) => Specimen::read(path).context("reading the specimen to step")?.world,
+            None => {
+                let scene = BenchScene { particles: args.particles, seed: args.seed, law: args.law.into() };
+                bench::build(scene).context("packing the benchmark scene")?
+            }
+        };
         world.refresh()?;
         let packing_s = t0.elapsed().as_secs_f64();
         let rebuilds0 = world.rebuilds();
@@ -121,7 +136,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let bond_breaks = world.take_events().len();
         let resident_bytes = memory_stats::memory_stats().map(|m| m.physical_mem as u64);
         Ok(BenchResult {
-            law: args.law,
+            law: args.specimen.is_none().then_some(args.law),
+            specimen: args.specimen.clone(),
             particles: world.particles.len(),
             contacts: world.contacts().len(),
             active_contacts: world.contacts().iter().filter(|c| c.law.is_active()).count(),
@@ -151,7 +167,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             String::new()
         };
         println!(
-            "{:.3e} particle-steps/s{spread}  ({} discs, {} contacts ({} loaded, {} bonded, {} breaks), {} × {} steps in {:.2} s, {} thread(s), {} rebuilds, law {:?})",
+            "{:.3e} particle-steps/s{spread}  ({} discs, {} contacts ({} loaded, {} bonded, {} breaks), {} × {} steps in {:.2} s, {} thread(s), {} rebuilds, {})",
             result.particle_steps_per_second,
             result.particles,
             result.contacts,
@@ -163,7 +179,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             result.stepping_s,
             result.threads,
             result.rebuilds,
-            result.law
+            match (&result.specimen, result.law) {
+                (Some(path), _) => format!("specimen {}", path.display()),
+                (None, law) => format!("law {law:?}"),
+            }
         );
     }
     Ok(())

@@ -1,5 +1,8 @@
 //! `rockdem bench` from the outside: JSON output with the figure, clear errors for bad flags.
 
+#[path = "support/paths.rs"]
+mod paths;
+use paths::{examples, scratch};
 use std::process::Command;
 
 fn rockdem(args: &[&str]) -> std::process::Output {
@@ -93,4 +96,44 @@ fn the_resident_memory_grows_by_what_a_grain_and_its_contacts_hold() {
     // force (over 100 bytes), and with its few flat joints well under 5 kB.
     let per_grain = (b2 - b1) / (n2 - n1);
     assert!((100.0..5000.0).contains(&per_grain), "{per_grain} bytes per grain");
+}
+
+#[test]
+fn a_saved_specimen_steps_as_it_lies_with_its_own_bonds() {
+    let dir = scratch("specimen");
+    let file = dir.join("block.rds");
+    let genesis = Command::new(env!("CARGO_BIN_EXE_rockdem"))
+        .arg("genesis")
+        .arg(examples().join("materials/synthetic-rock.toml"))
+        .args(["--shape", "rectangle:16mmx16mm", "--quiet", "--out"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(genesis.status.success(), "{}", String::from_utf8_lossy(&genesis.stderr));
+    let specimen = rockdem_lab::specimen::Specimen::read(&file).unwrap();
+    let bonded = specimen.world.contacts().iter().filter(|c| c.law.is_bonded()).count();
+    assert!(bonded > specimen.world.particles.len(), "a flat-jointed specimen");
+
+    let path = file.to_str().unwrap();
+    let out = rockdem(&["bench", "--specimen", path, "--steps", "100", "--threads", "2", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["particles"].as_u64().unwrap() as usize, specimen.world.particles.len());
+    assert_eq!(v["specimen"], path);
+    assert!(v["law"].is_null());
+    // Genesis leaves the specimen in equilibrium: at rest, not a bond breaks.
+    assert_eq!(v["bonded_contacts"].as_u64().unwrap() as usize, bonded);
+    assert_eq!(v["bond_breaks"], 0);
+    assert!(v["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+
+    // The scene's own options do not mix with a specimen, and a missing file is named.
+    let mixed = rockdem(&["bench", "--specimen", path, "--particles", "500"]);
+    assert!(!mixed.status.success());
+    let err = String::from_utf8_lossy(&mixed.stderr);
+    assert!(err.contains("--particles") && err.contains("cannot be used with"), "{err}");
+    let missing = dir.join("none.rds");
+    let out = rockdem(&["bench", "--specimen", missing.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("none.rds") && !err.contains("panicked"), "{err}");
 }
