@@ -59,6 +59,12 @@ pub struct BenchArgs {
     /// on that specimen is measured against (a test adds its machine to the same steps).
     #[arg(long, conflicts_with_all = ["law", "particles", "seed"])]
     specimen: Option<PathBuf>,
+    /// Also pack a reference scene of this many discs (same law and seed) and time a round of
+    /// it before each main round, of as many grain-steps: a shared machine's speed swings by
+    /// 2 × within minutes, and only rounds timed in the same minutes give the ratio of two
+    /// sizes (a million grains against 10,000, per thread, say).
+    #[arg(long)]
+    against: Option<usize>,
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
@@ -92,12 +98,54 @@ struct BenchResult {
     resident_bytes: Option<u64>,
     /// `resident_bytes` per grain: the memory layout's cost, meaningful at large counts.
     resident_bytes_per_grain: Option<f64>,
+    /// With `--against`: the reference scene's rounds, each timed just before the main
+    /// scene's round of the same number.
+    reference: Option<Reference>,
+}
+
+/// The reference scene of `--against`.
+#[derive(Serialize)]
+struct Reference {
+    particles: usize,
+    /// Runs of `--steps` steps a round, each from the packed state: as many grain-steps as
+    /// a main round.
+    repeats: usize,
+    particle_steps_per_second: f64,
+    round_particle_steps_per_second: Vec<f64>,
+    /// The median over the rounds of the main round's figure over the reference round's.
+    ratio: f64,
+}
+
+/// Times `rounds` rounds of `steps` steps of `world`, calling `between` before each round:
+/// particle-steps per second of each round and their total time (s).
+fn timed_rounds(
+    world: &mut rockdem_engine::World,
+    steps: u64,
+    rounds: usize,
+    mut between: impl FnMut() -> anyhow::Result<()>,
+) -> anyhow::Result<(Vec<f64>, f64)> {
+    let per_round = world.particles.len() as f64 * steps as f64;
+    let (mut figures, mut total) = (Vec::with_capacity(rounds), 0.0);
+    for _ in 0..rounds {
+        between()?;
+        let t = Instant::now();
+        world.run(steps).context("stepping the benchmark scene")?;
+        let s = t.elapsed().as_secs_f64();
+        total += s;
+        figures.push(per_round / s);
+    }
+    Ok((figures, total))
 }
 
 /// Runs the benchmark and prints its figure.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if args.particles < 2 {
         bail!("--particles {}: expected at least 2 discs", args.particles);
+    }
+    if let Some(n) = args.against
+        && n < 2
+    {
+        bail!("--against {n}: expected at least 2 discs");
     }
     if args.steps == 0 {
         bail!("--steps 0: expected at least 1 step to time");
@@ -122,17 +170,43 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         };
         world.refresh()?;
         let packing_s = t0.elapsed().as_secs_f64();
+        // The reference steps `--steps` from its packed state again and again, on a fresh
+        // copy each time, until it has done as many grain-steps as a main round: it stays in
+        // the bench's own strain window however many rounds run.
+        let mut reference = match args.against {
+            Some(n) => {
+                let scene = BenchScene { particles: n, seed: args.seed, law: args.law.into() };
+                let mut w = bench::build(scene).context("packing the reference scene")?;
+                w.refresh()?;
+                let repeats = (world.particles.len() as f64 / n as f64).round().max(1.0) as usize;
+                Some((w, repeats, Vec::with_capacity(args.rounds)))
+            }
+            None => None,
+        };
         let rebuilds0 = world.rebuilds();
-        let per_round = world.particles.len() as f64 * args.steps as f64;
-        let mut rounds = Vec::with_capacity(args.rounds);
-        let mut stepping_s = 0.0;
-        for _ in 0..args.rounds {
-            let t1 = Instant::now();
-            world.run(args.steps).context("stepping the benchmark scene")?;
-            let s = t1.elapsed().as_secs_f64();
-            stepping_s += s;
-            rounds.push(per_round / s);
-        }
+        let (rounds, stepping_s) = timed_rounds(&mut world, args.steps, args.rounds, || {
+            if let Some((packed, repeats, figures)) = &mut reference {
+                let mut seconds = 0.0;
+                for _ in 0..*repeats {
+                    let mut w = packed.clone();
+                    let t = Instant::now();
+                    w.run(args.steps).context("stepping the reference scene")?;
+                    seconds += t.elapsed().as_secs_f64();
+                }
+                figures.push((packed.particles.len() * *repeats) as f64 * args.steps as f64 / seconds);
+            }
+            Ok(())
+        })?;
+        let reference = reference.map(|(w, repeats, figures)| {
+            let mut ratios: Vec<f64> = rounds.iter().zip(&figures).map(|(a, b)| a / b).collect();
+            Reference {
+                particles: w.particles.len(),
+                repeats,
+                particle_steps_per_second: median(&mut figures.clone()),
+                ratio: median(&mut ratios),
+                round_particle_steps_per_second: figures,
+            }
+        });
         let bond_breaks = world.take_events().len();
         let resident_bytes = memory_stats::memory_stats().map(|m| m.physical_mem as u64);
         Ok(BenchResult {
@@ -154,6 +228,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             round_particle_steps_per_second: rounds,
             resident_bytes,
             resident_bytes_per_grain: resident_bytes.map(|b| b as f64 / world.particles.len() as f64),
+            reference,
         })
     })?;
     if args.json {
@@ -179,11 +254,17 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             result.stepping_s,
             result.threads,
             result.rebuilds,
-            match (&result.specimen, result.law) {
-                (Some(path), _) => format!("specimen {}", path.display()),
-                (None, law) => format!("law {law:?}"),
+            match &result.specimen {
+                Some(path) => format!("specimen {}", path.display()),
+                None => format!("law {:?}", args.law),
             }
         );
+        if let Some(r) = &result.reference {
+            println!(
+                "{:.3e} particle-steps/s on the reference scene of {} discs ({} runs of {} steps a round); main / reference, round by round: median {:.3}",
+                r.particle_steps_per_second, r.particles, r.repeats, result.steps, r.ratio
+            );
+        }
     }
     Ok(())
 }

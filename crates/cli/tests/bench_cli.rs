@@ -66,6 +66,7 @@ fn bad_flags_give_a_clear_error_not_a_panic() {
         (&["bench", "--particles", "1"][..], "--particles 1"),
         (&["bench", "--steps", "0"][..], "--steps 0"),
         (&["bench", "--rounds", "0"][..], "--rounds 0"),
+        (&["bench", "--against", "1"][..], "--against 1"),
         (&["bench", "--particles", "lots"][..], "invalid value 'lots'"),
     ] {
         let out = rockdem(args);
@@ -136,4 +137,42 @@ fn a_saved_specimen_steps_as_it_lies_with_its_own_bonds() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("none.rds") && !err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn a_reference_scene_is_timed_round_by_round_beside_the_main_one() {
+    let out = rockdem(&[
+        "bench",
+        "--particles",
+        "600",
+        "--against",
+        "300",
+        "--steps",
+        "40",
+        "--rounds",
+        "3",
+        "--threads",
+        "1",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = &v["reference"];
+    assert_eq!(r["particles"], 300);
+    // As many grain-steps a round as the main scene: 600 × 40 = 2 runs of 300 × 40.
+    assert_eq!(r["repeats"], 2);
+    let figures = |x: &serde_json::Value| -> Vec<f64> {
+        x.as_array().unwrap().iter().map(|f| f.as_f64().unwrap()).collect()
+    };
+    let (main, reference) =
+        (figures(&v["round_particle_steps_per_second"]), figures(&r["round_particle_steps_per_second"]));
+    assert_eq!((main.len(), reference.len()), (3, 3));
+    let mut ratios: Vec<f64> = main.iter().zip(&reference).map(|(a, b)| a / b).collect();
+    ratios.sort_by(f64::total_cmp);
+    let ratio = r["ratio"].as_f64().unwrap();
+    assert!((ratio - ratios[1]).abs() <= 1e-12 * ratios[1], "{ratio} against the median {}", ratios[1]);
+    // Without --against there is no reference.
+    let out = rockdem(&["bench", "--particles", "300", "--steps", "10", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["reference"].is_null());
 }
