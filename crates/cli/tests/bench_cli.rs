@@ -9,6 +9,29 @@ fn rockdem(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_rockdem")).args(args).output().expect("rockdem runs")
 }
 
+/// `rockdem bench ARGS --json`, which must succeed, parsed.
+fn bench_json(args: &str) -> serde_json::Value {
+    let mut all: Vec<&str> = std::iter::once("bench").chain(args.split_whitespace()).collect();
+    all.push("--json");
+    let out = rockdem(&all);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// `rockdem ARGS`, which must fail with a message and no panic: its standard error.
+fn error_of(args: &[&str]) -> String {
+    let out = rockdem(args);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+/// A JSON array of numbers.
+fn figures(x: &serde_json::Value) -> Vec<f64> {
+    x.as_array().unwrap().iter().map(|f| f.as_f64().unwrap()).collect()
+}
+
 #[test]
 fn bench_json_reports_particle_steps_per_second() {
     let out = rockdem(&["bench", "--particles", "600", "--steps", "200", "--threads", "2", "--json"]);
@@ -24,28 +47,10 @@ fn bench_json_reports_particle_steps_per_second() {
 
 #[test]
 fn rounds_are_timed_apart_and_the_figure_is_their_median() {
-    let out = rockdem(&[
-        "bench",
-        "--particles",
-        "400",
-        "--steps",
-        "50",
-        "--rounds",
-        "4",
-        "--threads",
-        "1",
-        "--json",
-    ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = bench_json("--particles 400 --steps 50 --rounds 4 --threads 1");
     assert_eq!(v["rounds"], 4);
     assert_eq!(v["steps"], 50);
-    let mut r: Vec<f64> = v["round_particle_steps_per_second"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let mut r = figures(&v["round_particle_steps_per_second"]);
     assert_eq!(r.len(), 4);
     // Each round is particles × steps over its own time, and the rounds' times add up to
     // the stepping time.
@@ -69,20 +74,15 @@ fn bad_flags_give_a_clear_error_not_a_panic() {
         (&["bench", "--against", "1"][..], "--against 1"),
         (&["bench", "--particles", "lots"][..], "invalid value 'lots'"),
     ] {
-        let out = rockdem(args);
-        assert!(!out.status.success());
-        let err = String::from_utf8_lossy(&out.stderr);
+        let err = error_of(args);
         assert!(err.contains(needle), "{args:?}: {err}");
-        assert!(!err.contains("panicked"), "{err}");
     }
 }
 
 #[test]
 fn the_resident_memory_grows_by_what_a_grain_and_its_contacts_hold() {
     let resident = |n: &str| -> (f64, f64) {
-        let out = rockdem(&["bench", "--particles", n, "--steps", "20", "--threads", "1", "--json"]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let v = bench_json(&format!("--particles {n} --steps 20 --threads 1"));
         let bytes = v["resident_bytes"].as_f64().expect("the platform reports the resident memory");
         assert!(
             (v["resident_bytes_per_grain"].as_f64().unwrap() * v["particles"].as_f64().unwrap() - bytes)
@@ -128,42 +128,20 @@ fn a_saved_specimen_steps_as_it_lies_with_its_own_bonds() {
     assert!(v["particle_steps_per_second"].as_f64().unwrap() > 0.0);
 
     // The scene's own options do not mix with a specimen, and a missing file is named.
-    let mixed = rockdem(&["bench", "--specimen", path, "--particles", "500"]);
-    assert!(!mixed.status.success());
-    let err = String::from_utf8_lossy(&mixed.stderr);
+    let err = error_of(&["bench", "--specimen", path, "--particles", "500"]);
     assert!(err.contains("--particles") && err.contains("cannot be used with"), "{err}");
     let missing = dir.join("none.rds");
-    let out = rockdem(&["bench", "--specimen", missing.to_str().unwrap()]);
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("none.rds") && !err.contains("panicked"), "{err}");
+    let err = error_of(&["bench", "--specimen", missing.to_str().unwrap()]);
+    assert!(err.contains("none.rds"), "{err}");
 }
 
 #[test]
 fn a_reference_scene_is_timed_round_by_round_beside_the_main_one() {
-    let out = rockdem(&[
-        "bench",
-        "--particles",
-        "600",
-        "--against",
-        "300",
-        "--steps",
-        "40",
-        "--rounds",
-        "3",
-        "--threads",
-        "1",
-        "--json",
-    ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = bench_json("--particles 600 --against 300 --steps 40 --rounds 3 --threads 1");
     let r = &v["reference"];
     assert_eq!(r["particles"], 300);
     // As many grain-steps a round as the main scene: 600 × 40 = 2 runs of 300 × 40.
     assert_eq!(r["repeats"], 2);
-    let figures = |x: &serde_json::Value| -> Vec<f64> {
-        x.as_array().unwrap().iter().map(|f| f.as_f64().unwrap()).collect()
-    };
     let (main, reference) =
         (figures(&v["round_particle_steps_per_second"]), figures(&r["round_particle_steps_per_second"]));
     assert_eq!((main.len(), reference.len()), (3, 3));
@@ -172,7 +150,5 @@ fn a_reference_scene_is_timed_round_by_round_beside_the_main_one() {
     let ratio = r["ratio"].as_f64().unwrap();
     assert!((ratio - ratios[1]).abs() <= 1e-12 * ratios[1], "{ratio} against the median {}", ratios[1]);
     // Without --against there is no reference.
-    let out = rockdem(&["bench", "--particles", "300", "--steps", "10", "--json"]);
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(v["reference"].is_null());
+    assert!(bench_json("--particles 300 --steps 10")["reference"].is_null());
 }
