@@ -62,8 +62,9 @@ pub struct BenchArgs {
     /// Also pack a reference scene of this many discs (same law and seed) and time a round of
     /// it before each main round, of as many grain-steps: a shared machine's speed swings by
     /// 2 × within minutes, and only rounds timed in the same minutes give the ratio of two
-    /// sizes (a million grains against 10,000, per thread, say).
-    #[arg(long)]
+    /// sizes (a million grains against 10,000, per thread, say). Not with `--specimen`,
+    /// whose laws the scene could not match.
+    #[arg(long, conflicts_with = "specimen")]
     against: Option<usize>,
     /// Print the result as JSON.
     #[arg(long)]
@@ -188,10 +189,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             if let Some((packed, repeats, figures)) = &mut reference {
                 let mut seconds = 0.0;
                 for _ in 0..*repeats {
-                    let mut w = packed.clone();
-                    let t = Instant::now();
-                    w.run(args.steps).context("stepping the reference scene")?;
-                    seconds += t.elapsed().as_secs_f64();
+                    seconds += timed_rounds(&mut packed.clone(), args.steps, 1, || Ok(()))?.1;
                 }
                 figures.push((packed.particles.len() * *repeats) as f64 * args.steps as f64 / seconds);
             }

@@ -34,10 +34,7 @@ fn figures(x: &serde_json::Value) -> Vec<f64> {
 
 #[test]
 fn bench_json_reports_particle_steps_per_second() {
-    let out = rockdem(&["bench", "--particles", "600", "--steps", "200", "--threads", "2", "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let text = String::from_utf8(out.stdout).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let v = bench_json("--particles 600 --steps 200 --threads 2");
     assert_eq!(v["particles"], 600);
     assert_eq!(v["steps"], 200);
     assert_eq!(v["threads"], 2);
@@ -130,6 +127,8 @@ fn a_saved_specimen_steps_as_it_lies_with_its_own_bonds() {
     // The scene's own options do not mix with a specimen, and a missing file is named.
     let err = error_of(&["bench", "--specimen", path, "--particles", "500"]);
     assert!(err.contains("--particles") && err.contains("cannot be used with"), "{err}");
+    let err = error_of(&["bench", "--specimen", path, "--against", "500"]);
+    assert!(err.contains("--against") && err.contains("cannot be used with"), "{err}");
     let missing = dir.join("none.rds");
     let err = error_of(&["bench", "--specimen", missing.to_str().unwrap()]);
     assert!(err.contains("none.rds"), "{err}");
