@@ -3,7 +3,7 @@
 
 use crate::contact::Load;
 use crate::contact::detect::Adjacency;
-use crate::particles::Particles;
+use crate::particles::{DampingFrame, Particles, axial_flow, disc_frame, group_frame};
 use crate::split;
 use glam::DVec2;
 use rayon::prelude::*;
@@ -60,8 +60,8 @@ pub(crate) fn advance(
         damping_frame,
         ..
     } = p;
-    let fixed =
-        Fixed { radius, mass, inertial_mass, inertial_inertia, fixity, applied, damping_frame, anchor };
+    let fixed = Fixed { radius, mass, inertial_mass, inertial_inertia, fixity, applied, anchor };
+    let damping_frame = &*damping_frame;
     let chunk = split::even_chunk(pos.len(), BLOCK, rayon::current_num_threads());
     pos.par_chunks_mut(chunk)
         .zip(vel.par_chunks_mut(chunk))
@@ -73,7 +73,20 @@ pub(crate) fn advance(
         .enumerate()
         .map(|(b, ((((((x, v), th), w), f), m), d))| {
             let block = Block { x, v, th, w, f, m, d };
-            block.advance(b * chunk, &fixed, loads, adj, ctx)
+            let first = b * chunk;
+            // One loop per kind of frame, so that none tests the kind disc by disc.
+            match damping_frame {
+                DampingFrame::Rest => block.advance(first, &fixed, loads, adj, ctx, |_, _| DVec2::ZERO),
+                DampingFrame::Discs(u) => {
+                    block.advance(first, &fixed, loads, adj, ctx, |i, _| disc_frame(u, i))
+                }
+                DampingFrame::Groups { group, velocity } => {
+                    block.advance(first, &fixed, loads, adj, ctx, |i, _| group_frame(group, velocity, i))
+                }
+                DampingFrame::Axial { bottom, top } => {
+                    block.advance(first, &fixed, loads, adj, ctx, |_, x| axial_flow(*bottom, *top, x))
+                }
+            }
         })
         .reduce(
             || Motion { max_drift2: 0.0, bad: None },
@@ -95,7 +108,6 @@ struct Fixed<'a> {
     inertial_inertia: &'a [f64],
     fixity: &'a [crate::Fixity],
     applied: &'a [DVec2],
-    damping_frame: &'a [DVec2],
     anchor: &'a [DVec2],
 }
 
@@ -111,7 +123,8 @@ struct Block<'a> {
 }
 
 impl Block<'_> {
-    /// Advances the block's discs, the first of which is disc `first`.
+    /// Advances the block's discs, the first of which is disc `first`; `frame(i, x)` is the
+    /// damping frame's velocity for disc `i` at its start-of-step centre `x`.
     #[inline(always)]
     fn advance(
         self,
@@ -120,6 +133,7 @@ impl Block<'_> {
         loads: &[Load],
         adj: &Adjacency,
         ctx: &MotionContext,
+        frame: impl Fn(usize, DVec2) -> DVec2,
     ) -> Motion {
         let (dt, alpha) = (ctx.dt, ctx.damping);
         // Every array cut to the block's length once, so that the loops below index them
@@ -162,7 +176,7 @@ impl Block<'_> {
             let fix = fixity[k];
             let (im, ii) = (inertial_mass[k], inertial_inertia[k]);
             // v − 0 is v exactly: without a frame the damping is unchanged bit for bit.
-            let u = s.damping_frame.get(i).copied().unwrap_or(DVec2::ZERO);
+            let u = frame(i, xs[k]);
             // Locals, stored once: storing v.x and v.y apart and loading v whole stalls the
             // store forwarding.
             let mut v = vs[k];

@@ -27,6 +27,6 @@ pub use contact::{
 pub use error::EngineError;
 pub use events::{BondBreakEvent, BondKind};
 pub use params::{StepParams, Timestep};
-pub use particles::{Fixity, Particles};
+pub use particles::{DampingFrame, Fixity, FlowEnd, Particles};
 pub use walls::Wall;
 pub use world::{World, WorldState};

@@ -62,14 +62,85 @@ pub struct Particles {
     /// [`Particles::apply`] sets one, so that models without it pay nothing.
     #[serde(default)]
     pub applied: Vec<DVec2>,
-    /// Velocity of the frame each disc's local damping is measured in (m/s): the damping
-    /// force is `−α|F|sign(v − u)`. A machine that drives part of a specimen in steady
-    /// translation (the lower half of a shear box) sets `u` to that motion; in the rest frame
-    /// its discs would never change the sign of v, and the damping would act as a drag of
-    /// α|F| on them instead of damping their vibration. Empty (all at rest) until
-    /// [`Particles::set_damping_frame`] sets one or [`Particles::set_damping_frames`] all.
+    /// The frame each disc's local damping is measured in ([`DampingFrame`]); the rest
+    /// frame until a machine sets one.
     #[serde(default)]
-    pub damping_frame: Vec<DVec2>,
+    pub damping_frame: DampingFrame,
+}
+
+/// Velocity of the frame each disc's local damping is measured in (m/s): the damping force
+/// is `−α|F|sign(v − u)`. A machine that drives part of a specimen in steady translation (the
+/// lower half of a shear box) sets `u` to that motion; in the rest frame its discs would never
+/// change the sign of v, and the damping would act as a drag of α|F| on them instead of
+/// damping their vibration.
+///
+/// A machine whose frames move every step gives them as a few group velocities or as a
+/// flow, which the motion update evaluates disc by disc, rather than writing a velocity per
+/// disc: that write was a serial pass over every disc each step, 3.5 % of the direct shear on
+/// two threads, while the other thread waited (BENCHMARKS.md, thirteenth sitting).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum DampingFrame {
+    /// Every disc at rest (`u = 0`): Cundall's local damping as written.
+    #[default]
+    Rest,
+    /// A velocity per disc; a disc beyond the vector is at rest.
+    Discs(Vec<DVec2>),
+    /// Disc `i` moves with `velocity[group[i]]`: the parts of a specimen that a machine
+    /// carries in rigid translation, such as the halves of a shear box. A disc without a
+    /// group, or whose group has no velocity, is at rest.
+    Groups {
+        /// Group of each disc.
+        group: Vec<u8>,
+        /// Velocity of each group (m/s).
+        velocity: Vec<DVec2>,
+    },
+    /// The flow between two ends along y: `u = (0, v_b + s·(v_t − v_b))` with
+    /// `s = clamp((y − y_b)/(y_t − y_b), 0, 1)` at the disc's height at the start of the step,
+    /// so constant beyond the ends (the platens of a compression test).
+    Axial {
+        /// The bottom end.
+        bottom: FlowEnd,
+        /// The top end.
+        top: FlowEnd,
+    },
+}
+
+/// An end of an axial flow: its height and its velocity along y.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FlowEnd {
+    /// Position along y (m).
+    pub y: f64,
+    /// Velocity along y (m/s).
+    pub v: f64,
+}
+
+impl DampingFrame {
+    /// The frame velocity of disc `i` whose centre is at `x` (m/s).
+    #[inline(always)]
+    pub fn velocity(&self, i: usize, x: DVec2) -> DVec2 {
+        match self {
+            DampingFrame::Rest => DVec2::ZERO,
+            DampingFrame::Discs(u) => disc_frame(u, i),
+            DampingFrame::Groups { group, velocity } => group_frame(group, velocity, i),
+            DampingFrame::Axial { bottom, top } => axial_flow(*bottom, *top, x),
+        }
+    }
+}
+
+#[inline(always)]
+pub(crate) fn disc_frame(u: &[DVec2], i: usize) -> DVec2 {
+    u.get(i).copied().unwrap_or(DVec2::ZERO)
+}
+
+#[inline(always)]
+pub(crate) fn group_frame(group: &[u8], velocity: &[DVec2], i: usize) -> DVec2 {
+    group.get(i).and_then(|&g| velocity.get(g as usize)).copied().unwrap_or(DVec2::ZERO)
+}
+
+#[inline(always)]
+pub(crate) fn axial_flow(bottom: FlowEnd, top: FlowEnd, x: DVec2) -> DVec2 {
+    let s = ((x.y - bottom.y) / (top.y - bottom.y)).clamp(0.0, 1.0);
+    DVec2::new(0.0, bottom.v + s * (top.v - bottom.v))
 }
 
 impl Particles {
@@ -104,28 +175,30 @@ impl Particles {
         if !self.applied.is_empty() {
             self.applied.push(DVec2::ZERO);
         }
-        if !self.damping_frame.is_empty() {
-            self.damping_frame.push(DVec2::ZERO);
+        match &mut self.damping_frame {
+            DampingFrame::Discs(u) if !u.is_empty() => u.push(DVec2::ZERO),
+            DampingFrame::Groups { group, .. } if !group.is_empty() => group.push(u8::MAX),
+            _ => {}
         }
         self.len() - 1
     }
 
-    /// Sets the velocity of the frame disc `i`'s local damping is measured in (m/s).
+    /// Sets the velocity of the frame disc `i`'s local damping is measured in (m/s); the
+    /// other discs keep theirs.
     pub fn set_damping_frame(&mut self, i: usize, velocity: DVec2) {
-        if self.damping_frame.len() != self.len() {
-            self.damping_frame.resize(self.len(), DVec2::ZERO);
+        if !matches!(&self.damping_frame, DampingFrame::Discs(u) if u.len() == self.len()) {
+            let u = self.pos.iter().enumerate().map(|(k, &x)| self.damping_frame.velocity(k, x)).collect();
+            self.damping_frame = DampingFrame::Discs(u);
         }
-        self.damping_frame[i] = velocity;
+        if let DampingFrame::Discs(u) = &mut self.damping_frame {
+            u[i] = velocity;
+        }
     }
 
-    /// Sets every disc's damping frame to `frame(i, centre of i)` (m/s) in one pass: a machine
-    /// that moves its frames every step (the direct shear's servoed upper box) spent 2.6 % of
-    /// its samples setting them disc by disc, on one thread, while the others waited.
+    /// Sets every disc's damping frame to `frame(i, centre of i)` (m/s) in one pass.
     pub fn set_damping_frames(&mut self, frame: impl Fn(usize, DVec2) -> DVec2) {
-        self.damping_frame.resize(self.len(), DVec2::ZERO);
-        for (i, (u, &x)) in self.damping_frame.iter_mut().zip(&self.pos).enumerate() {
-            *u = frame(i, x);
-        }
+        let u = self.pos.iter().enumerate().map(|(i, &x)| frame(i, x)).collect();
+        self.damping_frame = DampingFrame::Discs(u);
     }
 
     /// Sets the external force on disc `i` (N), replacing the one before.
@@ -195,8 +268,10 @@ impl Particles {
         if !self.applied.is_empty() {
             compact(&mut self.applied, &map);
         }
-        if !self.damping_frame.is_empty() {
-            compact(&mut self.damping_frame, &map);
+        match &mut self.damping_frame {
+            DampingFrame::Discs(u) if !u.is_empty() => compact(u, &map),
+            DampingFrame::Groups { group, .. } if !group.is_empty() => compact(group, &map),
+            _ => {}
         }
         map
     }

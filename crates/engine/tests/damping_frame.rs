@@ -5,7 +5,7 @@
 
 use glam::DVec2;
 use proptest::prelude::*;
-use rockdem_engine::{LinearProps, StepParams, Timestep, World};
+use rockdem_engine::{DampingFrame, FlowEnd, LinearProps, StepParams, Timestep, World};
 
 const ALPHA: f64 = 0.7;
 const DT: f64 = 1e-6;
@@ -106,5 +106,87 @@ proptest! {
         // In the rest frame the drifting pair is damped differently: the frame matters.
         let (_, v2) = vibrating_pair(drift, None, kick, steps);
         prop_assert!((v2 - v0).abs().max_element() > 1e-3 * scale, "{v0} vs {v2}");
+    }
+}
+
+/// A jostling cluster of touching discs under gravity, each disc given a random velocity.
+fn cluster(seed: u64) -> World {
+    let mut w = world();
+    w.params.gravity = DVec2::new(0.0, -9.81);
+    let mut state = seed | 1;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let r = 1e-3;
+    for k in 0..24 {
+        let x = DVec2::new((k % 6) as f64 * 1.9 * r, (k / 6) as f64 * 1.9 * r);
+        let i = w.add_disc(x, r * (0.95 + 0.1 * next()), 2600.0);
+        w.particles.vel[i] = DVec2::new(next() - 0.5, next() - 0.5);
+    }
+    w
+}
+
+fn same_bits(a: &World, b: &World) -> bool {
+    let bits = |w: &World| {
+        let p = &w.particles;
+        let xs = p.pos.iter().chain(&p.vel).flat_map(|v| [v.x.to_bits(), v.y.to_bits()]);
+        xs.chain(p.spin.iter().map(|s| s.to_bits())).collect::<Vec<_>>()
+    };
+    bits(a) == bits(b)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+
+    /// Frames given as group velocities move every disc exactly as the same velocities
+    /// written disc by disc before each step.
+    #[test]
+    fn group_frames_are_the_per_disc_frames_bit_for_bit(
+        seed in any::<u64>(),
+        split in 0usize..25,
+        lower in -2.0f64..2.0,
+        rate in -1e3f64..1e3,
+    ) {
+        let (mut grouped, mut written) = (cluster(seed), cluster(seed));
+        let group: Vec<u8> = (0..24).map(|i| u8::from(i >= split)).collect();
+        for step in 0..300 {
+            let velocity = vec![DVec2::new(lower, 0.0), DVec2::new(0.0, rate * step as f64 * 1e-6)];
+            grouped.particles.damping_frame = DampingFrame::Groups { group: group.clone(), velocity: velocity.clone() };
+            written.particles.set_damping_frames(|i, _| velocity[group[i] as usize]);
+            grouped.cycle().unwrap();
+            written.cycle().unwrap();
+        }
+        prop_assert!(same_bits(&grouped, &written));
+    }
+
+    /// An axial flow is evaluated at each disc's height at the start of every step: the same
+    /// bits as `u_y = v_b + clamp((y − y_b)/(y_t − y_b), 0, 1)·(v_t − v_b)` written before it.
+    #[test]
+    fn axial_flow_is_the_flow_written_at_each_step_s_heights(
+        seed in any::<u64>(),
+        yb in -2e-3f64..4e-3,
+        span in 1e-4f64..8e-3,
+        vb in 0.3f64..1.0,
+        vt in -1.0f64..-0.3,
+    ) {
+        let (mut flowing, mut written) = (cluster(seed), cluster(seed));
+        let (bottom, top) = (FlowEnd { y: yb, v: vb }, FlowEnd { y: yb + span, v: vt });
+        flowing.particles.damping_frame = DampingFrame::Axial { bottom, top };
+        for _ in 0..300 {
+            written.particles.set_damping_frames(|_, x| {
+                let s = ((x.y - bottom.y) / (top.y - bottom.y)).clamp(0.0, 1.0);
+                DVec2::new(0.0, bottom.v + s * (top.v - bottom.v))
+            });
+            flowing.cycle().unwrap();
+            written.cycle().unwrap();
+        }
+        prop_assert!(same_bits(&flowing, &written));
+        // The flow mattered: the rest frame moves the discs differently.
+        let mut rest = cluster(seed);
+        rest.run(300).unwrap();
+        prop_assert!(!same_bits(&flowing, &rest));
     }
 }

@@ -9,38 +9,47 @@
 
 use crate::shape::Zone;
 use glam::DVec2;
-use rockdem_engine::World;
+use rockdem_engine::{DampingFrame, World};
 
 /// A loaded end of the specimen: its position along y (m) and its velocity along y (m/s).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct End {
-    pub y: f64,
-    pub v: f64,
-}
+pub(crate) use rockdem_engine::FlowEnd as End;
 
 /// Sets every grain's damping frame to the axial flow between two ends: u_y linear in y from
 /// `bottom.v` at `bottom.y` to `top.v` at `top.y`, constant beyond them, and u_x = 0 (the
-/// lateral expansion is the specimen's own response, not imposed).
+/// lateral expansion is the specimen's own response, not imposed). The motion update
+/// evaluates it at each grain's height in every step.
 pub(crate) fn axial_flow(w: &mut World, bottom: End, top: End) {
-    let span = top.y - bottom.y;
-    w.particles.set_damping_frames(|_, x| {
-        let s = ((x.y - bottom.y) / span).clamp(0.0, 1.0);
-        DVec2::new(0.0, bottom.v + s * (top.v - bottom.v))
-    });
+    w.particles.damping_frame = DampingFrame::Axial { bottom, top };
+}
+
+/// The same flow, evaluated at the grains' present heights and kept as they move: for
+/// machines that refresh it only now and then.
+pub(crate) fn axial_flow_at_present(w: &mut World, bottom: End, top: End) {
+    let flow = DampingFrame::Axial { bottom, top };
+    w.particles.set_damping_frames(|i, x| flow.velocity(i, x));
 }
 
 /// Sets each grain's damping frame to its shear box's velocity, as the direct shear's
 /// relative kinetic energy measures its dynamics: the lower half is carried along at v_s.
 /// Damped in the rest frame, its grains pulled the lower box 13–40 % harder than the upper
 /// box held (the test block and the main example), and the main example's peak moved −10 %
-/// at half the rate.
+/// at half the rate. The grains are grouped once (0 lower, 1 upper); after that a call
+/// sets only the two velocities, which the servo changes every step.
 pub(crate) fn boxes(w: &mut World, zones: &[Zone], lower: DVec2, upper: DVec2) {
-    w.particles.set_damping_frames(|i, _| if zones[i] == Zone::Lower { lower } else { upper });
+    match &mut w.particles.damping_frame {
+        DampingFrame::Groups { group, velocity } if group.len() == zones.len() => {
+            *velocity = vec![lower, upper];
+        }
+        frame => {
+            let group = zones.iter().map(|&z| u8::from(z != Zone::Lower)).collect();
+            *frame = DampingFrame::Groups { group, velocity: vec![lower, upper] };
+        }
+    }
 }
 
 /// Back to damping in the rest frame, once the machine has stopped.
 pub(crate) fn clear(w: &mut World) {
-    w.particles.damping_frame.clear();
+    w.particles.damping_frame = DampingFrame::Rest;
 }
 
 #[cfg(test)]
@@ -55,10 +64,13 @@ mod tests {
             w.add_disc(DVec2::new(0.3, y), 0.01, 1000.0);
         }
         axial_flow(&mut w, End { y: -1.0, v: 2.0 }, End { y: 1.0, v: -2.0 });
-        let u: Vec<f64> = w.particles.damping_frame.iter().map(|u| u.y).collect();
-        assert_eq!(u, [2.0, 2.0, 0.0, -1.0, -2.0, -2.0]);
-        assert!(w.particles.damping_frame.iter().all(|u| u.x == 0.0));
+        let p = &w.particles;
+        let u: Vec<DVec2> = p.pos.iter().enumerate().map(|(i, &x)| p.damping_frame.velocity(i, x)).collect();
+        let expected = [2.0, 2.0, 0.0, -1.0, -2.0, -2.0].map(|v| DVec2::new(0.0, v));
+        assert_eq!(u, expected);
+        axial_flow_at_present(&mut w, End { y: -1.0, v: 2.0 }, End { y: 1.0, v: -2.0 });
+        assert_eq!(w.particles.damping_frame, DampingFrame::Discs(expected.to_vec()));
         clear(&mut w);
-        assert!(w.particles.damping_frame.is_empty());
+        assert_eq!(w.particles.damping_frame, DampingFrame::Rest);
     }
 }

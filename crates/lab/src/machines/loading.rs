@@ -44,7 +44,7 @@ pub(crate) struct Failed {
 
 impl ToFailure {
     /// Loads the specimen, which the machine has set in motion. `flow` gives the mean flow
-    /// the local damping is measured from ([`damping_frame::axial_flow`]), refreshed at every
+    /// the local damping is measured from ([`damping_frame::axial_flow_at_present`]), refreshed at every
     /// record step; `record` measures a record step, given the steps since the start of
     /// loading and the cracks so far.
     pub fn run(
@@ -73,7 +73,7 @@ impl ToFailure {
         let step0 = w.step;
         let mut peak = Peak::above(0.0, Row::default());
         loop {
-            damping_frame::axial_flow(w, bottom, top);
+            damping_frame::axial_flow_at_present(w, bottom, top);
             cracks.run(w, self.record_every)?;
             cracks.take(w);
             let counts = cracks.counts;
