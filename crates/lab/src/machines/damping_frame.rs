@@ -37,8 +37,8 @@ pub(crate) fn axial_flow_at_present(w: &mut World, bottom: End, top: End) {
 /// sets only the two velocities, which the servo changes every step.
 pub(crate) fn boxes(w: &mut World, zones: &[Zone], lower: DVec2, upper: DVec2) {
     match &mut w.particles.damping_frame {
-        DampingFrame::Groups { group, velocity } if group.len() == zones.len() => {
-            *velocity = vec![lower, upper];
+        DampingFrame::Groups { group, velocity } if group.len() == zones.len() && velocity.len() == 2 => {
+            velocity.copy_from_slice(&[lower, upper]);
         }
         frame => {
             let group = zones.iter().map(|&z| u8::from(z != Zone::Lower)).collect();

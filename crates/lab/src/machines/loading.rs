@@ -44,9 +44,9 @@ pub(crate) struct Failed {
 
 impl ToFailure {
     /// Loads the specimen, which the machine has set in motion. `flow` gives the mean flow
-    /// the local damping is measured from ([`damping_frame::axial_flow_at_present`]), refreshed at every
-    /// record step; `record` measures a record step, given the steps since the start of
-    /// loading and the cracks so far.
+    /// the local damping is measured from ([`damping_frame::axial_flow_at_present`]),
+    /// refreshed at every record step; `record` measures a record step, given the steps since
+    /// the start of loading and the cracks so far.
     pub fn run(
         &self,
         w: &mut World,
