@@ -4,9 +4,10 @@
 use crate::contact::Load;
 use crate::contact::detect::Adjacency;
 use crate::particles::{DampingFrame, Particles, axial_flow, disc_frame, group_frame};
-use crate::split;
+use crate::split::{self, Split};
 use glam::DVec2;
 use rayon::prelude::*;
+use std::time::{Duration, Instant};
 
 /// Outcome of one motion update over all discs.
 pub(crate) struct Motion {
@@ -29,14 +30,14 @@ fn damp(f: f64, v: f64, alpha: f64) -> f64 {
     if v == 0.0 { 0.0 } else { -alpha * f.abs() * v.signum() }
 }
 
-/// Discs per parallel task, at most: large enough that the task's overhead vanishes (a
-/// 400-disc model stepped 4 × slower on 2 threads when split finer); `split::even_chunk`
-/// shares the blocks evenly between the threads.
+/// Discs per block of a thread's part, at most (the frame's flow is buffered a block at a
+/// time), and the fewest worth a part of their own.
 const BLOCK: usize = 1024;
 
 /// Sums forces on every disc from its contacts (in adjacency order, so the sum is the same
 /// for any thread count), then integrates velocity, position and rotation.
 pub(crate) fn advance(
+    split: &mut Split,
     p: &mut Particles,
     loads: &[Load],
     adj: &Adjacency,
@@ -62,49 +63,76 @@ pub(crate) fn advance(
     } = p;
     let fixed = Fixed { radius, mass, inertial_mass, inertial_inertia, fixity, applied, anchor };
     let damping_frame = &*damping_frame;
-    let chunk = split::even_chunk(pos.len(), BLOCK, rayon::current_num_threads());
-    pos.par_chunks_mut(chunk)
-        .zip(vel.par_chunks_mut(chunk))
-        .zip(rot.par_chunks_mut(chunk))
-        .zip(spin.par_chunks_mut(chunk))
-        .zip(force.par_chunks_mut(chunk))
-        .zip(moment.par_chunks_mut(chunk))
-        .zip(disp.par_chunks_mut(chunk))
-        .enumerate()
-        .map(|(b, ((((((x, v), th), w), f), m), d))| {
-            let first = b * chunk;
-            let block = Block { x, v, th, w, f, m, d };
-            // One loop per kind of frame, so that none tests the kind disc by disc.
-            match damping_frame {
-                DampingFrame::Rest => block.advance(first, &fixed, loads, adj, ctx, |_, _| DVec2::ZERO),
-                DampingFrame::Discs(u) => {
-                    block.advance(first, &fixed, loads, adj, ctx, |i, _| disc_frame(u, i))
-                }
-                DampingFrame::Groups { group, velocity } => {
-                    block.advance(first, &fixed, loads, adj, ctx, |i, _| group_frame(group, velocity, i))
-                }
-                DampingFrame::Axial { bottom, top } => {
-                    // The flow's division in a loop of its own: inside the integration it
-                    // lengthened each disc's chain of dependent operations, and the UCS's
-                    // motion update took 18 % longer than with the frames written beforehand.
-                    let mut flow = [DVec2::ZERO; BLOCK];
-                    for (u, &x) in flow.iter_mut().zip(&*block.x) {
-                        *u = axial_flow(*bottom, *top, x);
-                    }
-                    block.advance(first, &fixed, loads, adj, ctx, |i, _| flow[i - first])
-                }
-            }
+    let cuts = split.cuts(pos.len(), BLOCK, rayon::current_num_threads());
+    let parts: Vec<(usize, Block)> = split::parts(pos, &cuts)
+        .into_iter()
+        .zip(split::parts(vel, &cuts))
+        .zip(split::parts(rot, &cuts))
+        .zip(split::parts(spin, &cuts))
+        .zip(split::parts(force, &cuts))
+        .zip(split::parts(moment, &cuts))
+        .zip(split::parts(disp, &cuts))
+        .zip(&cuts)
+        .map(|(((((((x, v), th), w), f), m), d), &first)| (first, Block { x, v, th, w, f, m, d }))
+        .collect();
+    let done: Vec<(Motion, Duration)> = parts
+        .into_par_iter()
+        .map(|(first, part)| {
+            let start = Instant::now();
+            let motion = part.blocks(first).fold(Motion::NONE, |acc, (first, block)| {
+                acc.and(advance_block(block, first, &fixed, loads, adj, ctx, damping_frame))
+            });
+            (motion, start.elapsed())
         })
-        .reduce(
-            || Motion { max_drift2: 0.0, bad: None },
-            |a, b| Motion {
-                max_drift2: a.max_drift2.max(b.max_drift2),
-                bad: match (a.bad, b.bad) {
-                    (Some(x), Some(y)) => Some(x.min(y)),
-                    (x, y) => x.or(y),
-                },
+        .collect();
+    split.learn(&cuts, &done.iter().map(|d| d.1).collect::<Vec<_>>());
+    done.into_iter().fold(Motion::NONE, |acc, (m, _)| acc.and(m))
+}
+
+/// Advances one block of at most [`BLOCK`] discs, the first of which is disc `first`, with
+/// one loop per kind of frame, so that none tests the kind disc by disc.
+fn advance_block(
+    block: Block,
+    first: usize,
+    fixed: &Fixed,
+    loads: &[Load],
+    adj: &Adjacency,
+    ctx: &MotionContext,
+    damping_frame: &DampingFrame,
+) -> Motion {
+    match damping_frame {
+        DampingFrame::Rest => block.advance(first, fixed, loads, adj, ctx, |_, _| DVec2::ZERO),
+        DampingFrame::Discs(u) => block.advance(first, fixed, loads, adj, ctx, |i, _| disc_frame(u, i)),
+        DampingFrame::Groups { group, velocity } => {
+            block.advance(first, fixed, loads, adj, ctx, |i, _| group_frame(group, velocity, i))
+        }
+        DampingFrame::Axial { bottom, top } => {
+            // The flow's division in a loop of its own: inside the integration it lengthened
+            // each disc's chain of dependent operations, and the UCS's motion update took
+            // 18 % longer than with the frames written beforehand.
+            let mut flow = [DVec2::ZERO; BLOCK];
+            for (u, &x) in flow.iter_mut().zip(&*block.x) {
+                *u = axial_flow(*bottom, *top, x);
+            }
+            block.advance(first, fixed, loads, adj, ctx, |i, _| flow[i - first])
+        }
+    }
+}
+
+impl Motion {
+    /// Nothing moved, nothing blew up.
+    const NONE: Motion = Motion { max_drift2: 0.0, bad: None };
+
+    /// Both outcomes in one: the larger drift, the lower bad disc.
+    fn and(self, other: Motion) -> Motion {
+        Motion {
+            max_drift2: self.max_drift2.max(other.max_drift2),
+            bad: match (self.bad, other.bad) {
+                (Some(x), Some(y)) => Some(x.min(y)),
+                (x, y) => x.or(y),
             },
-        )
+        }
+    }
 }
 
 /// The disc data a motion update reads only.
@@ -118,7 +146,7 @@ struct Fixed<'a> {
     anchor: &'a [DVec2],
 }
 
-/// One block of consecutive discs' integrated state.
+/// Consecutive discs' integrated state: a thread's part, or a block of it.
 struct Block<'a> {
     x: &'a mut [DVec2],
     v: &'a mut [DVec2],
@@ -129,7 +157,24 @@ struct Block<'a> {
     d: &'a mut [DVec2],
 }
 
-impl Block<'_> {
+impl<'a> Block<'a> {
+    /// The part's blocks of at most [`BLOCK`] discs, each with the index of its first disc
+    /// (the part's first is `first`).
+    fn blocks(self, first: usize) -> impl Iterator<Item = (usize, Block<'a>)> {
+        let Block { x, v, th, w, f, m, d } = self;
+        x.chunks_mut(BLOCK)
+            .zip(v.chunks_mut(BLOCK))
+            .zip(th.chunks_mut(BLOCK))
+            .zip(w.chunks_mut(BLOCK))
+            .zip(f.chunks_mut(BLOCK))
+            .zip(m.chunks_mut(BLOCK))
+            .zip(d.chunks_mut(BLOCK))
+            .enumerate()
+            .map(move |(k, ((((((x, v), th), w), f), m), d))| {
+                (first + k * BLOCK, Block { x, v, th, w, f, m, d })
+            })
+    }
+
     /// Advances the block's discs, the first of which is disc `first`; `frame(i, x)` is the
     /// damping frame's velocity for disc `i` at its start-of-step centre `x`.
     #[inline(always)]

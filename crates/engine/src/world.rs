@@ -9,14 +9,15 @@ use crate::events::BondBreakEvent;
 use crate::integrate::{self, MotionContext};
 use crate::params::{StepParams, Timestep};
 use crate::particles::Particles;
-use crate::split;
+use crate::split::{self, Split};
 use crate::timestep;
 use crate::walls::Wall;
 use glam::DVec2;
 use rayon::prelude::*;
+use std::time::{Duration, Instant};
 
-/// Contacts per parallel task of the force evaluation, at most (see `integrate::BLOCK`).
-const CONTACT_BLOCK: usize = 2048;
+/// Fewest contacts worth a parallel part of the force evaluation (see `integrate::BLOCK`).
+const CONTACT_PART: usize = 2048;
 
 /// A saved model: what [`World::state`] returns and [`World::from_state`] takes.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -76,6 +77,9 @@ pub struct World {
     /// The skin the contact list was built with: the drift that makes it stale is measured
     /// against it, and keeping it saves the step a pass over every radius.
     built_skin: f64,
+    /// Where the force and motion passes cut the contacts and the discs between threads.
+    contact_split: Split,
+    disc_split: Split,
 }
 
 impl World {
@@ -102,6 +106,8 @@ impl World {
             events: Vec::new(),
             prefetch: false,
             built_skin: 0.0,
+            contact_split: Split::default(),
+            disc_split: Split::default(),
         }
     }
 
@@ -355,34 +361,39 @@ impl World {
             time: self.time + dt,
         };
         let (p, walls, prefetch) = (&self.particles, &self.walls, self.prefetch);
-        let chunk = split::even_chunk(self.contacts.len(), CONTACT_BLOCK, rayon::current_num_threads());
-        // Blocks of consecutive contacts, their events and wall moments concatenated in block
-        // order: both come out in contact order whatever the thread count. The moments are
-        // computed here so that the serial part of the step is only their sum, which keeps
-        // the other threads awake for the next parallel pass.
-        let blocks: Vec<(Vec<BondBreakEvent>, Vec<f64>)> = self
-            .contacts
-            .par_chunks_mut(chunk)
-            .zip(self.loads.par_chunks_mut(chunk))
+        let cuts = self.contact_split.cuts(self.contacts.len(), CONTACT_PART, rayon::current_num_threads());
+        let parts =
+            split::parts(&mut self.contacts, &cuts).into_iter().zip(split::parts(&mut self.loads, &cuts));
+        // A part of consecutive contacts per thread, their events and wall moments
+        // concatenated in part order: both come out in contact order whatever the cuts. The
+        // moments are computed here so that the serial part of the step is only their sum,
+        // which keeps the other threads awake for the next parallel pass.
+        let blocks: Vec<(Vec<BondBreakEvent>, Vec<f64>, Duration)> = parts
+            .collect::<Vec<_>>()
+            .into_par_iter()
             .map(|(cs, ls)| {
+                let start = Instant::now();
                 let mut ev = Vec::new();
                 contact::evaluate(cs, ls, p, walls, ctx, &mut ev, prefetch);
-                (ev, contact::wall_moments(cs, ls, p, walls))
+                let moments = contact::wall_moments(cs, ls, p, walls);
+                (ev, moments, start.elapsed())
             })
             .collect();
+        self.contact_split.learn(&cuts, &blocks.iter().map(|b| b.2).collect::<Vec<_>>());
         for w in self.walls.iter_mut() {
             w.force = DVec2::ZERO;
             w.moment = 0.0;
         }
         let first = self.first_wall_contact;
-        let moments = blocks.iter().flat_map(|(_, m)| m);
+        let moments = blocks.iter().flat_map(|(_, m, _)| m);
         for ((c, l), m) in self.contacts[first..].iter().zip(&self.loads[first..]).zip(moments) {
             let w = &mut self.walls[c.j as usize];
             w.force += l.force;
             w.moment += m;
         }
-        self.events.extend(blocks.into_iter().flat_map(|(ev, _)| ev));
+        self.events.extend(blocks.into_iter().flat_map(|(ev, _, _)| ev));
         let motion = integrate::advance(
+            &mut self.disc_split,
             &mut self.particles,
             &self.loads,
             &self.adjacency,
@@ -418,5 +429,84 @@ impl World {
             self.cycle()?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const R: f64 = 1e-3;
+
+    /// 3,000 discs on a square grid a tenth of a radius apart, thrown at each other and
+    /// pulled down onto the bottom of a box of four walls that the outer discs overlap:
+    /// enough contacts and discs for two parts in both passes, and walls that carry loads.
+    fn jostling() -> World {
+        let props = LinearProps { emod: 1.0e8, kratio: 1.5, friction: 0.5 };
+        let params = StepParams { gravity: DVec2::new(0.0, -1.0e3), ..StepParams::default() };
+        let mut w = World::new(params, props);
+        let (nx, ny, pitch) = (60, 50, 2.1 * R);
+        let mut seed = 7u64;
+        let mut random = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for k in 0..nx * ny {
+            let i = w.add_disc(DVec2::new((k % nx) as f64 * pitch, (k / nx) as f64 * pitch), R, 2600.0);
+            w.particles.vel[i] = DVec2::new(random(), random());
+            w.particles.spin[i] = 100.0 * random();
+        }
+        let lo = DVec2::splat(-0.9 * R);
+        let hi = DVec2::new((nx - 1) as f64 * pitch + 0.9 * R, (ny - 1) as f64 * pitch + 0.9 * R);
+        let corners = [lo, DVec2::new(hi.x, lo.y), hi, DVec2::new(lo.x, hi.y)];
+        for k in 0..4 {
+            w.add_wall(Wall::new(corners[k], corners[(k + 1) % 4], props));
+        }
+        w
+    }
+
+    /// Positions, velocities, spins and wall forces and moments after 150 steps on two threads, the cuts
+    /// held at the given shares of the first part before every step when `shares` is given.
+    fn bits_after(shares: Option<(f64, f64)>) -> Vec<u64> {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        pool.install(|| {
+            let mut w = jostling();
+            for _ in 0..150 {
+                if let Some((c, d)) = shares {
+                    w.contact_split = Split::with_shares(vec![c, 1.0 - c]);
+                    w.disc_split = Split::with_shares(vec![d, 1.0 - d]);
+                }
+                w.cycle().unwrap();
+            }
+            assert!(w.contacts.len() > 2 * CONTACT_PART, "{} contacts: one part only", w.contacts.len());
+            let loads: Vec<(DVec2, f64)> = w.walls.iter().map(|wall| (wall.force, wall.moment)).collect();
+            let loaded = loads.iter().filter(|&&(f, m)| f != DVec2::ZERO && m != 0.0).count();
+            assert!(loaded >= 2, "idle walls: {loads:?}");
+            let p = &w.particles;
+            let vectors = p.pos.iter().chain(&p.vel).chain(w.walls.iter().map(|wall| &wall.force));
+            let scalars = p.spin.iter().chain(w.walls.iter().map(|wall| &wall.moment));
+            vectors.flat_map(|v| [v.x.to_bits(), v.y.to_bits()]).chain(scalars.map(|s| s.to_bits())).collect()
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(8))]
+        /// The cuts follow measured times, so they differ from run to run: no bit may follow them.
+        #[test]
+        fn where_the_passes_cut_changes_no_bit(c in 0.05f64..0.95, d in 0.05f64..0.95) {
+            prop_assert!(bits_after(None) == bits_after(Some((c, d))));
+        }
+    }
+
+    /// The wall contacts sort last; a cut among them splits their moments between parts.
+    #[test]
+    fn a_cut_among_the_wall_contacts_changes_no_bit() {
+        let mut w = jostling();
+        w.cycle().unwrap();
+        let (walls, all) = (w.contacts.len() - w.first_wall_contact, w.contacts.len());
+        assert!(walls > 100, "{walls} wall contacts");
+        let c = (w.first_wall_contact + walls / 2) as f64 / all as f64;
+        assert!(bits_after(None) == bits_after(Some((c, 0.5))));
     }
 }

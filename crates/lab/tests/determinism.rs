@@ -1,6 +1,6 @@
 //! Same scene and seed ⇒ bit-identical particle positions for any thread count. The step cuts
-//! its contacts and discs into a whole multiple of the thread count of blocks, so 3 and 7
-//! threads test other cuts than 2.
+//! its contacts and discs into a part per thread, where the parts' measured times say, so 3
+//! and 7 threads, and every run, test other cuts than 2.
 
 use rockdem_lab::bench::{self, BenchScene};
 
