@@ -6,8 +6,6 @@ use crate::contact::detect::Adjacency;
 use crate::particles::{DampingFrame, Particles, axial_flow, disc_frame, group_frame};
 use crate::split::{self, Split};
 use glam::DVec2;
-use rayon::prelude::*;
-use std::time::{Duration, Instant};
 
 /// Outcome of one motion update over all discs.
 pub(crate) struct Motion {
@@ -75,18 +73,12 @@ pub(crate) fn advance(
         .zip(&cuts)
         .map(|(((((((x, v), th), w), f), m), d), &first)| (first, Block { x, v, th, w, f, m, d }))
         .collect();
-    let done: Vec<(Motion, Duration)> = parts
-        .into_par_iter()
-        .map(|(first, part)| {
-            let start = Instant::now();
-            let motion = part.blocks(first).fold(Motion::NONE, |acc, (first, block)| {
-                acc.and(advance_block(block, first, &fixed, loads, adj, ctx, damping_frame))
-            });
-            (motion, start.elapsed())
+    let done = split.run(&cuts, parts, |(first, part)| {
+        part.blocks(first).fold(Motion::NONE, |acc, (first, block)| {
+            acc.and(advance_block(block, first, &fixed, loads, adj, ctx, damping_frame))
         })
-        .collect();
-    split.learn(&cuts, &done.iter().map(|d| d.1).collect::<Vec<_>>());
-    done.into_iter().fold(Motion::NONE, |acc, (m, _)| acc.and(m))
+    });
+    done.into_iter().fold(Motion::NONE, Motion::and)
 }
 
 /// Advances one block of at most [`BLOCK`] discs, the first of which is disc `first`, with

@@ -8,7 +8,8 @@
 //! fourteenth sitting). Each item is evaluated alone and the results are gathered in item
 //! order, so where the cuts fall changes no result, whatever the thread count.
 
-use std::time::Duration;
+use rayon::prelude::*;
+use std::time::{Duration, Instant};
 
 /// The largest change of a part's share per step: one part stalled by the machine (a VM's
 /// hiccup) moves the cuts by a percent of the array, not by half of it.
@@ -44,6 +45,26 @@ impl Split {
         }
         cuts.push(len);
         cuts
+    }
+
+    /// Runs `work` on the parts between `cuts`, a parallel task each, and learns from their
+    /// times; the results come back in part order.
+    pub fn run<P: Send, R: Send>(
+        &mut self,
+        cuts: &[usize],
+        parts: Vec<P>,
+        work: impl Fn(P) -> R + Sync,
+    ) -> Vec<R> {
+        let done: Vec<(R, Duration)> = parts
+            .into_par_iter()
+            .map(|part| {
+                let start = Instant::now();
+                let result = work(part);
+                (result, start.elapsed())
+            })
+            .collect();
+        self.learn(cuts, &done.iter().map(|d| d.1).collect::<Vec<_>>());
+        done.into_iter().map(|d| d.0).collect()
     }
 
     /// Cuts at fixed shares, for tests (the next [`Split::learn`] moves them).

@@ -13,8 +13,6 @@ use crate::split::{self, Split};
 use crate::timestep;
 use crate::walls::Wall;
 use glam::DVec2;
-use rayon::prelude::*;
-use std::time::{Duration, Instant};
 
 /// Fewest contacts worth a parallel part of the force evaluation (see `integrate::BLOCK`).
 const CONTACT_PART: usize = 2048;
@@ -362,36 +360,31 @@ impl World {
         };
         let (p, walls, prefetch) = (&self.particles, &self.walls, self.prefetch);
         let cuts = self.contact_split.cuts(self.contacts.len(), CONTACT_PART, rayon::current_num_threads());
-        let parts =
-            split::parts(&mut self.contacts, &cuts).into_iter().zip(split::parts(&mut self.loads, &cuts));
+        let parts: Vec<_> = split::parts(&mut self.contacts, &cuts)
+            .into_iter()
+            .zip(split::parts(&mut self.loads, &cuts))
+            .collect();
         // A part of consecutive contacts per thread, their events and wall moments
         // concatenated in part order: both come out in contact order whatever the cuts. The
         // moments are computed here so that the serial part of the step is only their sum,
         // which keeps the other threads awake for the next parallel pass.
-        let blocks: Vec<(Vec<BondBreakEvent>, Vec<f64>, Duration)> = parts
-            .collect::<Vec<_>>()
-            .into_par_iter()
-            .map(|(cs, ls)| {
-                let start = Instant::now();
-                let mut ev = Vec::new();
-                contact::evaluate(cs, ls, p, walls, ctx, &mut ev, prefetch);
-                let moments = contact::wall_moments(cs, ls, p, walls);
-                (ev, moments, start.elapsed())
-            })
-            .collect();
-        self.contact_split.learn(&cuts, &blocks.iter().map(|b| b.2).collect::<Vec<_>>());
+        let done: Vec<(Vec<BondBreakEvent>, Vec<f64>)> = self.contact_split.run(&cuts, parts, |(cs, ls)| {
+            let mut ev = Vec::new();
+            contact::evaluate(cs, ls, p, walls, ctx, &mut ev, prefetch);
+            (ev, contact::wall_moments(cs, ls, p, walls))
+        });
         for w in self.walls.iter_mut() {
             w.force = DVec2::ZERO;
             w.moment = 0.0;
         }
         let first = self.first_wall_contact;
-        let moments = blocks.iter().flat_map(|(_, m, _)| m);
+        let moments = done.iter().flat_map(|(_, m)| m);
         for ((c, l), m) in self.contacts[first..].iter().zip(&self.loads[first..]).zip(moments) {
             let w = &mut self.walls[c.j as usize];
             w.force += l.force;
             w.moment += m;
         }
-        self.events.extend(blocks.into_iter().flat_map(|(ev, _, _)| ev));
+        self.events.extend(done.into_iter().flat_map(|(ev, _)| ev));
         let motion = integrate::advance(
             &mut self.disc_split,
             &mut self.particles,
@@ -466,8 +459,8 @@ mod tests {
         w
     }
 
-    /// Positions, velocities, spins and wall forces and moments after 150 steps on two threads, the cuts
-    /// held at the given shares of the first part before every step when `shares` is given.
+    /// Positions, velocities and spins, and the walls' forces and moments, after 150 steps on
+    /// two threads; with `shares`, the cuts are held at those shares of the first part.
     fn bits_after(shares: Option<(f64, f64)>) -> Vec<u64> {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         pool.install(|| {
