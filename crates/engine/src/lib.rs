@@ -10,6 +10,7 @@
 
 mod cache;
 pub mod contact;
+pub mod domain;
 pub mod error;
 pub mod events;
 mod integrate;
@@ -24,6 +25,7 @@ pub mod world;
 pub use contact::{
     Bonded, Contact, FlatJoint, FlatJointProps, Law, Linear, LinearProps, ParallelBond, ParallelBondProps,
 };
+pub use domain::{Domain, Escape};
 pub use error::EngineError;
 pub use events::{BondBreakEvent, BondKind};
 pub use params::{StepParams, Timestep};

@@ -4,6 +4,7 @@
 use crate::cache;
 use crate::contact::detect::{self, Adjacency};
 use crate::contact::{self, Contact, ForceContext, Law, Linear, LinearProps, Load};
+use crate::domain::{Domain, Escape};
 use crate::error::EngineError;
 use crate::events::BondBreakEvent;
 use crate::integrate::{self, MotionContext};
@@ -78,6 +79,9 @@ pub struct World {
     /// Where the force and motion passes cut the contacts and the discs between threads.
     contact_split: Split,
     disc_split: Split,
+    /// Where free discs that touch nothing are taken out of the motion ([`World::set_domain`]).
+    domain: Option<Domain>,
+    escapes: Vec<Escape>,
 }
 
 impl World {
@@ -106,6 +110,8 @@ impl World {
             built_skin: 0.0,
             contact_split: Split::default(),
             disc_split: Split::default(),
+            domain: None,
+            escapes: Vec::new(),
         }
     }
 
@@ -260,6 +266,28 @@ impl World {
         Ok(self.dt)
     }
 
+    /// Sets the box outside which a free disc with no listed contact is fixed at rest where
+    /// it is (`None`: no domain, the default). The check runs only when the contact list is
+    /// due for a rebuild, which is what a flying disc costs, so it adds nothing to a step.
+    /// The domain is a machine's setting: it is not part of [`World::state`].
+    pub fn set_domain(&mut self, domain: Option<Domain>) -> Result<(), EngineError> {
+        if let Some(d) = &domain {
+            d.validate()?;
+        }
+        self.domain = domain;
+        Ok(())
+    }
+
+    /// The domain set by [`World::set_domain`].
+    pub fn domain(&self) -> Option<Domain> {
+        self.domain
+    }
+
+    /// The discs taken out of the motion by the domain, in the order they left it.
+    pub fn escapes(&self) -> &[Escape] {
+        &self.escapes
+    }
+
     /// How many times the contact list was rebuilt.
     pub fn rebuilds(&self) -> u64 {
         self.rebuilds
@@ -412,6 +440,9 @@ impl World {
         let half = 0.5 * self.built_skin;
         if motion.max_drift2.max(wall_drift2) > half * half {
             self.stale = true;
+            if let Some(d) = self.domain {
+                self.escapes.extend(d.retire(&mut self.particles, &self.adjacency, self.step));
+            }
         }
         Ok(())
     }
