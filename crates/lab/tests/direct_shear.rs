@@ -4,6 +4,7 @@
 mod common;
 
 use common::synthetic_rock;
+use glam::DVec2;
 use rockdem_engine::EngineError;
 use rockdem_lab::genesis::genesis;
 use rockdem_lab::machines::direct_shear::{self, DirectShearSettings, SPEED_UP_DROP, cns_target, shear_box};
@@ -182,6 +183,15 @@ fn small_cnl_test_has_a_peak_a_drop_and_balanced_forces() {
     assert!(sm.moduli["dilation_angle_deg"].is_finite());
     assert!(sm.quasi_static.ok, "{:?}", sm.quasi_static);
     assert_eq!(sm.test, "direct_shear");
+    // The machine's extent is the domain: it holds the box's walls where they started, and
+    // any grain stopped for leaving it lies outside, at rest.
+    let w = &o.specimen.world;
+    let domain = w.domain().expect("the machine sets a domain");
+    assert!(w.walls.iter().all(|wall| [wall.a, wall.b].iter().all(|&x| domain.contains(x - wall.disp))));
+    assert_eq!(sm.conditions["escaped_grains"], w.escapes().len() as f64);
+    for e in w.escapes() {
+        assert!(!domain.contains(w.particles.pos[e.disc]) && w.particles.vel[e.disc] == DVec2::ZERO, "{e:?}");
+    }
 }
 
 /// The post-peak speed-up: nothing changes before τ has fallen to 80 % of its peak (the run

@@ -185,6 +185,7 @@ pub fn run(
     // width shared among its segments it is the jaw force over width·t, as for a platen.
     let lengths = vec![width / bottom.len() as f64; walls.len()];
     let servo = Servo { walls, target: s.seating_stress, alpha: 0.5, v_max: 20.0 * v, tolerance: 1e-2 };
+    super::extent::enclose(w)?;
     let mut cracks = Cracks::new(w, s.acoustic.as_ref(), &specimen.material, &specimen.report);
     // Checked every record step; seating runs in whole record steps, so the cap is rounded up.
     let seating = Seating {

@@ -296,6 +296,7 @@ pub fn run(
             m.apply(w, pressure, bottom, top);
         }
     };
+    super::extent::enclose(w)?;
     let mut cracks = Cracks::new(w, s.acoustic.as_ref(), &specimen.material, &specimen.report);
 
     // Seating: servo every wall pair to its target until at target and in equilibrium.

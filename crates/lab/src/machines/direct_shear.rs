@@ -346,6 +346,7 @@ pub fn run(
         }
         Ok(stress)
     };
+    super::extent::enclose(w)?;
     let mut cracks = Cracks::new(w, s.acoustic.as_ref(), &specimen.material, &specimen.report);
 
     // Seating: at least one step, checked at the cap too.

@@ -120,6 +120,7 @@ pub fn run(
     }
     let circles = measurement_circles(width, height, grip);
 
+    super::extent::enclose(w)?;
     let mut cracks = Cracks::new(w, s.acoustic.as_ref(), &specimen.material, &specimen.report);
     let time0 = w.time;
     let mut history = History::new(&COLUMNS);

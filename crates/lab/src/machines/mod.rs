@@ -10,6 +10,7 @@ pub mod compression;
 mod damping_frame;
 pub mod direct_shear;
 pub mod direct_tension;
+mod extent;
 pub mod interrupt;
 mod loading;
 pub mod membrane;

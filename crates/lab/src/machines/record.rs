@@ -134,8 +134,11 @@ impl Cracks {
     /// The outcome of the test: in the AE mode, the events are closed and analysed, and the
     /// history gets the event count. Every history row follows a take (that is what keeps
     /// its crack counts current), and the seating's takes come first, so the last takes are
-    /// the rows.
-    pub fn into_outcome(self, summary: Summary, mut history: History, specimen: Specimen) -> Outcome {
+    /// the rows. The summary's conditions get the grains that left the machine
+    /// (`escaped_grains`, see `extent`).
+    pub fn into_outcome(self, mut summary: Summary, mut history: History, specimen: Specimen) -> Outcome {
+        let escaped = specimen.world.escapes().len() as f64;
+        summary.conditions.insert("escaped_grains".to_string(), escaped);
         let acoustic = self.acoustic.map(|a| {
             let rows = history.rows.len();
             let mut counts = vec![0; rows.saturating_sub(a.at_takes.len())];
