@@ -212,6 +212,9 @@ fn result_table(tf: &TestFile, jobs: &[Job], results: &[Ran]) -> String {
             };
             row(&mut s, "AE b-value", b);
         }
+        if let Some(&n) = sum.conditions.get("escaped_grains").filter(|&&n| n > 0.0) {
+            row(&mut s, "escaped grains", format!("{n} (stopped outside the machine, docs/test-file.md)"));
+        }
         row(&mut s, "steps", format!("{} of {:.3e} s", sum.steps, sum.timestep_s));
         let qs = &sum.quasi_static;
         row(
