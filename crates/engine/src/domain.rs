@@ -55,14 +55,12 @@ impl Domain {
     /// The smallest box holding every disc with its radius and every wall, widened on each
     /// side by `margin` (m): a machine's extent. `None` for a model with neither.
     pub fn around(p: &Particles, walls: &[crate::Wall], margin: f64) -> Option<Domain> {
-        let discs =
-            p.pos.iter().zip(&p.radius).flat_map(|(&x, &r)| [x - DVec2::splat(r), x + DVec2::splat(r)]);
-        let ends = walls.iter().flat_map(|w| [w.a, w.b]);
-        let mut points = discs.chain(ends).peekable();
-        points.peek()?;
-        let (lo, hi) =
-            points.fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)));
-        Some(Domain { lo: lo - DVec2::splat(margin), hi: hi + DVec2::splat(margin) })
+        let (mut lo, mut hi) = p.bounds();
+        for x in walls.iter().flat_map(|w| [w.a, w.b]) {
+            (lo, hi) = (lo.min(x), hi.max(x));
+        }
+        let m = DVec2::splat(margin);
+        lo.cmple(hi).all().then(|| Domain { lo: lo - m, hi: hi + m })
     }
 
     /// Fixes at rest every free disc outside the box with no listed contact, in disc order,

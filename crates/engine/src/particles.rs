@@ -285,4 +285,16 @@ impl Particles {
     pub fn mean_radius(&self) -> f64 {
         if self.is_empty() { 0.0 } else { self.radius.iter().sum::<f64>() / self.len() as f64 }
     }
+
+    /// Lower-left and upper-right corners of the smallest box holding every disc with its
+    /// radius (m); the empty box (+∞, −∞) for an empty set.
+    pub fn bounds(&self) -> (DVec2, DVec2) {
+        let mut lo = DVec2::INFINITY;
+        let mut hi = DVec2::NEG_INFINITY;
+        for (&x, &r) in self.pos.iter().zip(&self.radius) {
+            lo = lo.min(x - DVec2::splat(r));
+            hi = hi.max(x + DVec2::splat(r));
+        }
+        (lo, hi)
+    }
 }

@@ -283,7 +283,8 @@ impl World {
         self.domain
     }
 
-    /// The discs taken out of the motion by the domain, in the order they left it.
+    /// The discs taken out of the motion by the domain, in the order they left it (their
+    /// indices as they were then: [`World::remove_discs`] does not renumber them).
     pub fn escapes(&self) -> &[Escape] {
         &self.escapes
     }

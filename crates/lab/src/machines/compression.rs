@@ -187,7 +187,7 @@ struct Gauge {
 
 impl Gauge {
     fn new(w: &World, d_avg: f64) -> Self {
-        let (min, max) = bounding_box(w);
+        let (min, max) = w.particles.bounds();
         let quarter = 0.25 * (max.y - min.y);
         let centre_y = 0.5 * (min.y + max.y);
         let p = &w.particles;
@@ -208,22 +208,10 @@ impl Gauge {
     }
 }
 
-/// Smallest box holding every disc (m).
-fn bounding_box(w: &World) -> (DVec2, DVec2) {
-    let p = &w.particles;
-    let mut min = DVec2::splat(f64::INFINITY);
-    let mut max = DVec2::splat(f64::NEG_INFINITY);
-    for (x, r) in p.pos.iter().zip(&p.radius) {
-        min = min.min(*x - DVec2::splat(*r));
-        max = max.max(*x + DVec2::splat(*r));
-    }
-    (min, max)
-}
-
 /// Adds the platens and, for a confined test, the lateral walls, each touching the bounding
 /// box and overhanging it by half its side so that no grain slips round an end.
 fn build_rig(w: &mut World, props: rockdem_engine::LinearProps, confined: bool) -> Rig {
-    let (min, max) = bounding_box(w);
+    let (min, max) = w.particles.bounds();
     let ext = 0.5 * (max - min);
     let bottom =
         w.add_wall(Wall::new(DVec2::new(min.x - ext.x, min.y), DVec2::new(max.x + ext.x, min.y), props));
@@ -275,7 +263,7 @@ pub fn run(
     let rho = specimen.report.grain_density;
     let w = &mut specimen.world;
     let rig = build_rig(w, specimen.material.wall, walled);
-    let (min, max) = bounding_box(w);
+    let (min, max) = w.particles.bounds();
     let (width_start, height_start) = (max.x - min.x, max.y - min.y);
     let v_load = 0.5 * s.strain_rate * height_start;
     let v_max = V_LIMIT_FACTOR * v_load;
@@ -331,7 +319,7 @@ pub fn run(
         (None, None) => unreachable!("a test has lateral walls or a gauge"),
     };
     let l0 = lateral_length(w);
-    let (wmin, wmax) = bounding_box(w);
+    let (wmin, wmax) = w.particles.bounds();
     let width0 = rig.lateral_gap(w).unwrap_or(wmax.x - wmin.x);
     let regions = circles(width0, h0);
     let v = 0.5 * s.strain_rate * h0;
